@@ -2,7 +2,8 @@
 //! stays meaningful when other processes share the cores and wall-clock MLUPS do
 //! not: `cargo run --release -p lbm --example kernel_cpu_time [-- N]`.
 
-use lbm::{Bgk, Collision, F16s, Grid, Lattice, Storage, Trt, D3Q19, D3Q27};
+use lbm::collision::cumulant::CumulantParams;
+use lbm::{Bgk, Collision, Cumulant, F16s, Grid, Lattice, Storage, Trt, D3Q19, D3Q27};
 
 /// CPU time of all threads of this process, ns (the work runs on rayon's worker).
 fn cpu_ns() -> u64 {
@@ -57,7 +58,7 @@ fn main() {
         .build_global()
         .expect("pool");
     let len = 27 * n * n * n;
-    let mut a = vec![1.0f32; len];
+    let mut a = lbm::memory::filled_vec(len, 1.0f32);
     let mut best = u64::MAX;
     for _ in 0..4 {
         let t = cpu_ns();
@@ -84,4 +85,6 @@ fn main() {
     time::<D3Q27, f32, _>(n, &bgk, "bgk");
     time::<D3Q27, f32, _>(n, &trt, "trt");
     time::<D3Q27, F16s, _>(n, &trt, "trt");
+    let cumulant = Cumulant::new(CumulantParams::fourth_order(1.99)).expect("cumulant");
+    time::<D3Q27, f32, _>(n, &cumulant, "cumulant");
 }

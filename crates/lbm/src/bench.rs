@@ -52,7 +52,7 @@ pub struct BenchReport {
 
 /// Best-of-`passes` bandwidth of `a[i] = a[i]·s + t` over `len` floats, GB/s.
 fn in_place_bandwidth(len: usize, passes: usize) -> f64 {
-    let mut a = vec![1.0f32; len];
+    let mut a = crate::memory::filled_vec(len, 1.0f32);
     let mut best = f64::INFINITY;
     for _ in 0..passes {
         let t0 = Instant::now();

@@ -72,7 +72,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
             ny,
             nz,
             stride,
-            f: vec![S::encode(0.0); len],
+            f: crate::memory::filled_vec(len, S::encode(0.0)),
             flags: vec![CellFlag::FLUID; n],
             spans: vec![vec![[0, nx as u32]]; ny * nz],
             dirty_rows: Vec::new(),

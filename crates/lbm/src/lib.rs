@@ -25,6 +25,7 @@ pub mod geometry;
 pub mod grid;
 pub mod half_float;
 pub mod lattice;
+pub mod memory;
 pub mod moving_body;
 pub mod obstacle;
 pub mod output;

@@ -28,7 +28,7 @@ pub trait Storage: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     /// `p .. p + 8` must be valid for reads (no alignment required).
     #[inline(always)]
     unsafe fn load8(p: *const Self) -> F8 {
-        F8(std::array::from_fn(|k| (*p.add(k)).decode()))
+        F8::from_array(std::array::from_fn(|k| (*p.add(k)).decode()))
     }
     /// Encodes and stores 8 consecutive values.
     ///
@@ -36,8 +36,9 @@ pub trait Storage: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     /// `p .. p + 8` must be valid for writes (no alignment required).
     #[inline(always)]
     unsafe fn store8(p: *mut Self, v: F8) {
+        let a = v.to_array();
         for k in 0..8 {
-            *p.add(k) = Self::encode(v.0[k]);
+            *p.add(k) = Self::encode(a[k]);
         }
     }
 }
@@ -55,11 +56,11 @@ impl Storage for f32 {
     }
     #[inline(always)]
     unsafe fn load8(p: *const Self) -> F8 {
-        F8(std::ptr::read_unaligned(p as *const [f32; 8]))
+        crate::simd::load_f32(p)
     }
     #[inline(always)]
     unsafe fn store8(p: *mut Self, v: F8) {
-        std::ptr::write_unaligned(p as *mut [f32; 8], v.0);
+        crate::simd::store_f32(p, v)
     }
 }
 
@@ -119,15 +120,15 @@ mod tests {
 
     #[test]
     fn vector_and_scalar_fp16_paths_agree_bitwise() {
-        let v = F8([1e-3, -2e-5, 0.02, 3.0e-7, -0.25, 1.5, 1e-9, -7.7e-3]);
+        let v = F8::from_array([1e-3, -2e-5, 0.02, 3.0e-7, -0.25, 1.5, 1e-9, -7.7e-3]);
         let mut buf = [F16s(0); 8];
         unsafe { F16s::store8(buf.as_mut_ptr(), v) };
         for k in 0..8 {
-            assert_eq!(buf[k], F16s::encode(v.0[k]));
+            assert_eq!(buf[k], F16s::encode(v.to_array()[k]));
         }
         let back = unsafe { F16s::load8(buf.as_ptr()) };
         for k in 0..8 {
-            assert_eq!(back.0[k].to_bits(), buf[k].decode().to_bits());
+            assert_eq!(back.to_array()[k].to_bits(), buf[k].decode().to_bits());
         }
     }
 }

@@ -85,6 +85,22 @@ impl Layout<'_> {
     }
 }
 
+/// How far ahead along the row (in populations) the fast spans prefetch each
+/// direction's stream: 64 floats is two cache lines past the next chunk. The
+/// collision and the memory traffic of a chunk otherwise barely overlap (their times
+/// add up); measured with `examples/kernel_cpu_time` at 192³, D3Q19 BGK one core:
+/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256.
+const PREFETCH: usize = 64;
+
+#[inline(always)]
+fn prefetch<S>(p: *const S) {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: a prefetch never faults, whatever the address.
+    unsafe {
+        std::arch::x86_64::_mm_prefetch::<{ std::arch::x86_64::_MM_HINT_T0 }>(p as *const i8);
+    }
+}
+
 /// One update of every fluid cell; `even` selects the local (even) or neighbour
 /// (odd) half of the AA pair.
 pub(crate) fn update<L, S, C, H>(
@@ -189,6 +205,9 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
 ) {
     let mut x = a;
     while x + 8 <= b {
+        for_each_dir!(L::Q, i => {
+            prefetch(p[i].wrapping_add(x + PREFETCH));
+        });
         even_cells::<L, S, C, F8>(p, x, col, force);
         x += 8;
     }
@@ -212,7 +231,13 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
     while x < b {
         let lanes = (b - x).min(8);
         if lanes == 8 && x >= 1 && x + 8 < nx {
+            // q[i] covers both the read (through q[ī]) and the write streams.
+            for_each_dir!(L::Q, i => {
+                prefetch(q[i].wrapping_add(x + PREFETCH));
+            });
             odd_cells::<L, S, C, F8>(q, x, col, force);
+        } else if lanes == 8 {
+            odd_row_end::<L, S, C>(q, x, nx, col, force);
         } else {
             odd_gathered::<L, S, C>(q, x, lanes, nx, col, force);
         }
@@ -232,14 +257,15 @@ unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
 ) {
     let mut f = L::splat(F8::splat(0.0));
     for_each_dir!(L::Q, i => {
-        for k in 0..8 {
-            f[i].0[k] = (*p[i].add(x0 + k.min(lanes - 1))).decode();
-        }
+        f[i] = F8::from_array(std::array::from_fn(|k| {
+            (*p[i].add(x0 + k.min(lanes - 1))).decode()
+        }));
     });
     col.collide::<L, F8>(&mut f, force);
     for_each_dir!(L::Q, i => {
+        let v = f[i].to_array();
         for k in 0..lanes {
-            *p[opposite(i)].add(x0 + k) = S::encode(f[i].0[k]);
+            *p[opposite(i)].add(x0 + k) = S::encode(v[k]);
         }
     });
 }
@@ -275,17 +301,58 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
     let mut f = L::splat(F8::splat(0.0));
     for_each_dir!(L::Q, i => {
         let cx = L::C[i][0] as isize;
-        for k in 0..8 {
+        f[i] = F8::from_array(std::array::from_fn(|k| {
             let x = (x0 + k.min(lanes - 1)) as isize;
-            f[i].0[k] = (*q[opposite(i)].add(wrap(x - cx, nx))).decode();
-        }
+            (*q[opposite(i)].add(wrap(x - cx, nx))).decode()
+        }));
     });
     col.collide::<L, F8>(&mut f, force);
     for_each_dir!(L::Q, i => {
         let cx = L::C[i][0] as isize;
+        let v = f[i].to_array();
         for k in 0..lanes {
             let x = (x0 + k) as isize;
-            *q[i].add(wrap(x + cx, nx)) = S::encode(f[i].0[k]);
+            *q[i].add(wrap(x + cx, nx)) = S::encode(v[k]);
+        }
+    });
+}
+
+/// 8 cells from x0 in a chunk that touches a row end. Per direction at most one lane
+/// crosses the end: directions where none does load and store whole vectors (the
+/// ones with c_x = 0 always), the others go lane by lane with the periodic wrap.
+/// Lane by lane for every direction, as before, made these two chunks of a periodic
+/// row cost as much as ten inner ones.
+#[inline(never)]
+unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
+    q: &L::Pops<*mut S>,
+    x0: usize,
+    nx: usize,
+    col: &C,
+    force: Option<[f32; 3]>,
+) {
+    let n = nx as isize;
+    let mut f = L::splat(F8::splat(0.0));
+    for_each_dir!(L::Q, i => {
+        let src = x0 as isize - L::C[i][0] as isize;
+        let row = q[opposite(i)];
+        if src >= 0 && src + 8 <= n {
+            f[i] = F8::load(row.offset(src));
+        } else {
+            f[i] = F8::from_array(std::array::from_fn(|k| {
+                (*row.add(wrap(src + k as isize, nx))).decode()
+            }));
+        }
+    });
+    col.collide::<L, F8>(&mut f, force);
+    for_each_dir!(L::Q, i => {
+        let dst = x0 as isize + L::C[i][0] as isize;
+        if dst >= 0 && dst + 8 <= n {
+            f[i].store(q[i].offset(dst));
+        } else {
+            let v = f[i].to_array();
+            for k in 0..8 {
+                *q[i].add(wrap(dst + k as isize, nx)) = S::encode(v[k]);
+            }
         }
     });
 }

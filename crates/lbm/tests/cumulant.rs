@@ -812,16 +812,16 @@ fn eight_lane_collision_equals_eight_scalar_collisions_bit_for_bit() {
             .collect();
         let mut lanes = [F8::splat(0.0); 27];
         for q in 0..27 {
-            lanes[q] = F8(std::array::from_fn(|i| cells[i][q]));
+            lanes[q] = F8::from_array(std::array::from_fn(|i| cells[i][q]));
         }
-        let lf = [0, 1, 2].map(|a| F8(std::array::from_fn(|i| forces[i][a])));
+        let lf = [0, 1, 2].map(|a| F8::from_array(std::array::from_fn(|i| forces[i][a])));
         collide_cumulant_shifted_with(&mut lanes, &CumulantRates::<F8>::new(&p).unwrap(), lf);
         let rs = CumulantRates::<f32>::new(&p).unwrap();
         for i in 0..8 {
             let mut g = cells[i];
             collide_cumulant_shifted_with(&mut g, &rs, forces[i]);
             for q in 0..27 {
-                assert_eq!(g[q].to_bits(), lanes[q].0[i].to_bits(), "lane {i} q {q}");
+                assert_eq!(g[q].to_bits(), lanes[q].lane(i).to_bits(), "lane {i} q {q}");
             }
         }
     }
@@ -858,7 +858,7 @@ fn scalar_collision_throughput() {
     let rl = CumulantRates::<F8>::new(&p).unwrap();
     let mut packs: Vec<[F8; 27]> = cells
         .chunks(8)
-        .map(|ch| std::array::from_fn(|q| F8(std::array::from_fn(|i| ch[i][q]))))
+        .map(|ch| std::array::from_fn(|q| F8::from_array(std::array::from_fn(|i| ch[i][q]))))
         .collect();
     let t = std::time::Instant::now();
     for _ in 0..reps {
@@ -873,7 +873,7 @@ fn scalar_collision_throughput() {
     );
     assert!(packs
         .iter()
-        .all(|c| c.iter().all(|x| x.0.iter().all(|v| v.is_finite()))));
+        .all(|c| c.iter().all(|x| x.to_array().iter().all(|v| v.is_finite()))));
 }
 
 #[test]

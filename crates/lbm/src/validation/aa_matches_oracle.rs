@@ -63,12 +63,13 @@ fn compare_on<L: Lattice, S: Storage, C: Collision>(
     walls: Walls,
     force: Option<[f32; 3]>,
 ) {
-    // 21 cells in x: two 8-lane chunks plus a scalar tail and both wrapped ends; the
-    // tunnel is longer so that the spans beside its block hold a full chunk.
-    let dims = if walls == Walls::Tunnel {
-        [33, 9, 6]
-    } else {
-        [21, 9, 6]
+    // 21 cells in x (Block): two 8-lane chunks plus a partial one, the first wrapping
+    // at x = 0; 24 (None): three full chunks, wrapping at both ends; the tunnel is
+    // longer so that the spans beside its block hold a full chunk.
+    let dims = match walls {
+        Walls::Tunnel => [33, 9, 6],
+        Walls::None => [24, 9, 6],
+        Walls::Block => [21, 9, 6],
     };
     let mut fast = Grid::<L, S>::new(dims).unwrap();
     let mut slow = ReferenceGrid::<L, S>::new(dims).unwrap();
