@@ -16,7 +16,7 @@ pub struct BenchOptions {
     /// Small grid and few steps (finishes in well under 20 s; the grid may then fit
     /// in the last-level cache, so the numbers are a smoke test, not a roofline).
     pub quick: bool,
-    /// Cells per side of the cubic grid; default 192 (full) or 96 (quick).
+    /// Cells per side of the cubic grid; default 256 (full: 1.3 GB for D3Q19 FP32, well above the 480 MB L3 of the reference machine) or 96 (quick).
     pub cells_per_side: Option<usize>,
 }
 
@@ -118,7 +118,7 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
 pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     let n = opts
         .cells_per_side
-        .unwrap_or(if opts.quick { 96 } else { 192 });
+        .unwrap_or(if opts.quick { 96 } else { 256 });
     if !(8..=1024).contains(&n) {
         return Err(LbmError::InvalidParameter {
             name: "bench cells_per_side",

@@ -17,7 +17,7 @@ pub struct BenchArgs {
     /// Small grid and few steps: a smoke test in seconds, not a roofline measurement.
     #[arg(long)]
     quick: bool,
-    /// Cells per side of the cubic benchmark grid (default 192, or 96 with --quick).
+    /// Cells per side of the cubic benchmark grid (default 256, or 96 with --quick).
     #[arg(long)]
     cells: Option<usize>,
     /// Output directory for bench.json and bench.png.
