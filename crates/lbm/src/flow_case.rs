@@ -41,6 +41,9 @@ pub struct FlowCase<L: Lattice, C: Collision, S: Storage = f32> {
     obstacle_rules: Vec<Vec<usize>>,
     hook: SubstitutionHook,
     sponge: Vec<SpongeCell>,
+    /// Per rule, (value, plain bounce-back) of the step in progress; kept between
+    /// steps only so that a step allocates nothing (resized with `rules`).
+    evaluated: Vec<(f32, f32)>,
 }
 
 impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
@@ -181,6 +184,7 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
             obstacle_rules,
             hook,
             sponge,
+            evaluated: Vec::new(),
         })
     }
 
@@ -242,11 +246,13 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
             obstacles: &self.obstacles,
         };
         let grid = &self.grid;
-        let evaluated: Vec<(f32, f32)> = self
-            .rules
+        // Into the kept buffer: collect_into_vec reuses its allocation (a moving body
+        // may have changed the rule count since the last step; it resizes then).
+        self.rules
             .par_iter()
             .map(|r| rules::evaluate(r, grid, &ctx))
-            .collect();
+            .collect_into_vec(&mut self.evaluated);
+        let evaluated = &self.evaluated;
         let mut out = Vec::with_capacity(self.obstacles.len());
         for (o, list) in self.obstacle_rules.iter().enumerate() {
             let ob = &self.obstacles[o];
@@ -270,7 +276,7 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
             }
             out.push(ft);
         }
-        for (v, e) in self.hook.values.iter_mut().zip(&evaluated) {
+        for (v, e) in self.hook.values.iter_mut().zip(evaluated) {
             *v = e.0;
         }
         self.grid.step_with_hook(&self.collision, &self.hook);
