@@ -386,8 +386,9 @@ impl MovingBody {
     }
 }
 
-/// Merges two runs of rules, each sorted by (cell, dir), into one.
-fn merge_rules(kept: impl Iterator<Item = Rule>, fresh: Vec<Rule>) -> Vec<Rule> {
+/// Merges two runs of rules, each sorted by (cell, dir), into one (on a tie the kept
+/// rule comes first). Shared with the checkpoint restore ([`crate::snapshot`]).
+pub(crate) fn merge_rules(kept: impl Iterator<Item = Rule>, fresh: Vec<Rule>) -> Vec<Rule> {
     let mut out = Vec::with_capacity(fresh.len());
     let mut kept = kept.peekable();
     let mut fresh = fresh.into_iter().peekable();

@@ -16,7 +16,7 @@ use crate::flags::CellFlag;
 use crate::flow_case::FlowCase;
 use crate::geometry::BoundaryLink;
 use crate::lattice::Lattice;
-use crate::moving_body::MovingBody;
+use crate::moving_body::{merge_rules, MovingBody};
 use crate::storage::Storage;
 use crate::LbmError;
 use serde::{Deserialize, Serialize};
@@ -252,11 +252,10 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
         }
         // The face rules are fixed at build; the wall rules come back as saved, merged
         // into the flow's (cell, direction) order as a re-voxelisation merges them.
-        let kept: Vec<Rule> = rules
+        let kept = rules
             .iter()
             .filter(|r| !matches!(r.kind, RuleKind::Bouzidi { .. }))
-            .copied()
-            .collect();
+            .copied();
         let fresh: Vec<Rule> = state
             .wall_rules
             .iter()
@@ -270,20 +269,7 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
                 },
             })
             .collect();
-        let mut merged = Vec::with_capacity(kept.len() + fresh.len());
-        let (mut a, mut b) = (0, 0);
-        while a < kept.len() || b < fresh.len() {
-            let take_kept = b >= fresh.len()
-                || (a < kept.len() && (kept[a].cell, kept[a].dir) <= (fresh[b].cell, fresh[b].dir));
-            if take_kept {
-                merged.push(kept[a]);
-                a += 1;
-            } else {
-                merged.push(fresh[b]);
-                b += 1;
-            }
-        }
-        *rules = merged;
+        *rules = merge_rules(kept, fresh);
         let mut pairs: Vec<Vec<(u32, usize)>> = vec![Vec::new(); obstacle_rules.len()];
         for (r, rule) in rules.iter().enumerate() {
             if let RuleKind::Bouzidi { obstacle, link, .. } = rule.kind {
