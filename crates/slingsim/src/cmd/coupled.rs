@@ -24,11 +24,12 @@ use lbm::boundary::{DomainBoundaries, FaceKind, Inlet, Profile, Sponge};
 use lbm::geometry::{GridSpec, Pose};
 use lbm::units::{memory_bytes, PopulationPrecision, UnitSystem};
 use lbm::{
-    Bgk, Collision, Cumulant, FlowCase, FlowState, ForceTorque, Grid, Lattice, MacroFields,
-    MovingBody, Obstacle, Refill, Trt, D3Q19, D3Q27,
+    Collision, FlowCase, FlowState, ForceTorque, Grid, Lattice, MacroFields, MovingBody, Obstacle,
+    Refill,
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::loop_state::{CoupledCarry, CoupledView, COUPLED_SECTIONS_VERSION};
 use super::simulate::{LoopCarry, LoopView, Outcome, Resume, RowSink, SimOptions};
 use crate::case::lbm_settings::{CollisionName, LbmSettings, RefillName, Sides};
@@ -54,14 +55,6 @@ pub struct FlowPlan {
     pub substeps: u32,
     /// Population and flag memory, bytes.
     pub memory_bytes: u64,
-}
-
-/// Lattice (name, Q) of a coupled run: the cumulant operator is defined on D3Q27 only.
-pub(crate) fn lattice_of(s: &LbmSettings) -> (&'static str, usize) {
-    match s.collision {
-        CollisionName::Cumulant => (D3Q27::NAME, D3Q27::Q),
-        CollisionName::Trt | CollisionName::Bgk => (D3Q19::NAME, D3Q19::Q),
-    }
 }
 
 /// W → G (and G → W): the 180° turn about y.
@@ -389,28 +382,22 @@ fn case_with(
     s: &LbmSettings,
     plan: &FlowPlan,
 ) -> anyhow::Result<Box<dyn CoupledFlow>> {
-    let nu = plan.units.nu_lattice;
-    match s.collision {
-        CollisionName::Trt => {
-            let mut c = Trt::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            build::<D3Q19, _>(case, s, plan, c)
-        }
-        CollisionName::Bgk => {
-            let mut c = Bgk::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            build::<D3Q19, _>(case, s, plan, c)
-        }
-        // Implicit LES (no Smagorinsky term): Geier 2017 parametrised and limited at
-        // τ → ½, the classic operator above ν where that is verified.
-        CollisionName::Cumulant => {
-            build::<D3Q27, _>(case, s, plan, Cumulant::les_from_viscosity(nu)?)
+    /// [`build`] with the case's operator.
+    struct Build<'a> {
+        case: &'a Case,
+        s: &'a LbmSettings,
+        plan: &'a FlowPlan,
+    }
+    impl WithCollision for Build<'_> {
+        type Output = Box<dyn CoupledFlow>;
+        fn call<L: Lattice, C: Collision + 'static>(
+            self,
+            collision: C,
+        ) -> anyhow::Result<Self::Output> {
+            build::<L, C>(self.case, self.s, self.plan, collision)
         }
     }
+    with_collision(s, plan.units.nu_lattice, Build { case, s, plan })
 }
 
 /// Lattice force/torque (G, about the CG) → body-frame wrench in N, N·m.

@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod coupled;
+mod lbm_collision;
 pub mod loop_state;
 pub mod run;
 pub mod simulate;

@@ -24,13 +24,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::{bail, Context};
 use dynamics::{from_euler_zyx, BodyState};
 use lbm::geometry::{Pose, Shape};
-use lbm::{
-    Bgk, Collision, Cumulant, FlowCase, ForceTorque, Grid, Lattice, Obstacle, Trt, D3Q19, D3Q27,
-};
+use lbm::{Collision, FlowCase, ForceTorque, Grid, Lattice, Obstacle};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::coupled::{domain_boundaries, FlowPlan};
+use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::run::parse_overrides;
 use super::sweep::parse_range;
 use crate::case::lbm_settings::{CollisionName, LbmSettings};
@@ -249,49 +248,37 @@ pub fn measure(
     let pose = shape.pose();
     let centre = pose.position + pose.attitude * reference.centre_from_origin;
     let bounds = domain_boundaries(s, plan.units.lattice_speed, tunnel.ramp_steps);
-    let nu = plan.units.nu_lattice;
-    let grid19 = || Grid::<D3Q19>::new(plan.spec.n);
-    let ob19 = || Obstacle::new::<D3Q19>(&plan.spec, shape, &centre);
     let run = Run {
         tunnel,
         reference,
         stop,
         progress,
     };
-    match s.collision {
-        CollisionName::Trt => {
-            let mut c = Trt::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            run.go(FlowCase::new(
-                grid19()?,
-                &plan.spec,
-                c,
-                bounds,
-                vec![ob19()],
-            )?)
-        }
-        CollisionName::Bgk => {
-            let mut c = Bgk::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            run.go(FlowCase::new(
-                grid19()?,
-                &plan.spec,
-                c,
-                bounds,
-                vec![ob19()],
-            )?)
-        }
-        CollisionName::Cumulant => {
-            let c = Cumulant::les_from_viscosity(nu)?;
-            let grid = Grid::<D3Q27>::new(plan.spec.n)?;
-            let ob = Obstacle::new::<D3Q27>(&plan.spec, shape, &centre);
-            run.go(FlowCase::new(grid, &plan.spec, c, bounds, vec![ob])?)
+    /// The held body's flow on the case's lattice, measured by [`Run::go`].
+    struct Measure<'a> {
+        run: Run<'a>,
+        spec: &'a lbm::geometry::GridSpec,
+        shape: &'a dyn Shape,
+        centre: Vector3<f64>,
+        bounds: lbm::boundary::DomainBoundaries,
+    }
+    impl WithCollision for Measure<'_> {
+        type Output = Measured;
+        fn call<L: Lattice, C: Collision + 'static>(self, c: C) -> anyhow::Result<Measured> {
+            let grid = Grid::<L>::new(self.spec.n)?;
+            let ob = Obstacle::new::<L>(self.spec, self.shape, &self.centre);
+            self.run
+                .go(FlowCase::new(grid, self.spec, c, self.bounds, vec![ob])?)
         }
     }
+    let work = Measure {
+        run,
+        spec: &plan.spec,
+        shape,
+        centre,
+        bounds,
+    };
+    with_collision(s, plan.units.nu_lattice, work)
 }
 
 struct Run<'a> {
@@ -658,7 +645,7 @@ fn provenance(case: &Case, tunnel: &Tunnel, stop: &StopRule, set: &[String]) -> 
         ),
         format!(
             "lbm: {} {:?}{}, {} cells per L ({} × {} × {} = {} cells, domain {:?} L, {:?} sides), lattice speed {} (Mach {:.3}), tau {:.6}, Re(L) = {:.4e}",
-            super::coupled::lattice_of(s).0,
+            lattice_of(s).0,
             s.collision,
             if s.smagorinsky > 0.0 && s.collision != CollisionName::Cumulant { format!(" + Smagorinsky C_s {}", s.smagorinsky) } else { String::new() },
             u.cells_per_length,
