@@ -34,7 +34,7 @@ use super::run::parse_overrides;
 use super::sweep::parse_range;
 use crate::case::lbm_settings::{CollisionName, LbmSettings};
 use crate::case::{AeroSpec, Case, CaseSource};
-use crate::output::static_table::{self, StaticRow};
+use crate::output::static_table;
 
 /// Arguments of `static`.
 #[derive(Debug, clap::Args)]
@@ -204,7 +204,8 @@ impl Stop {
 }
 
 /// Time-averaged coefficients of one attitude (CONVENTIONS.md axes; rms = standard
-/// deviation of the per-sample coefficient over the same window).
+/// deviation of the per-sample coefficient over the same window); with its
+/// [`Attitude`], a row of static.csv ([`static_table::StaticRow`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measured {
     /// Drag, side-force and yaw-moment coefficients.
@@ -534,7 +535,7 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for (a, r) in attitudes.iter().zip(&results) {
         match r {
-            Ok(m) => rows.push(row(a, m)),
+            Ok(m) => rows.push((*a, *m)),
             Err(e) => bail!(
                 "static: attitude yaw {} pitch {} failed: {e:#}",
                 a.yaw_deg,
@@ -555,13 +556,10 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     if let Err(e) = static_table::plot(&out.join("static.png"), &rows, &case_title(&case, u, n)) {
         tracing::warn!("static.png not written: {e}");
     }
-    for (a, m) in attitudes.iter().zip(results.iter().flatten()) {
+    for (a, m) in &rows {
         println!("{}", describe(a, m));
     }
-    let budget = rows
-        .iter()
-        .filter(|r| r.stop == Stop::Budget.word())
-        .count();
+    let budget = rows.iter().filter(|r| r.1.stop == Stop::Budget).count();
     if budget > 0 {
         println!(
             "note: the step budget ({} flow times) ended {budget} of {} attitudes before {} cycles (stop = budget in static.csv); raise --max-flow-times for more",
@@ -606,23 +604,6 @@ fn describe(a: &Attitude, m: &Measured) -> String {
         m.window_steps,
         m.stop.word()
     )
-}
-
-fn row(a: &Attitude, m: &Measured) -> StaticRow {
-    StaticRow {
-        yaw_deg: a.yaw_deg,
-        pitch_deg: a.pitch_deg,
-        cd: m.cd,
-        cy: m.cy,
-        cn: m.cn,
-        cd_rms: m.cd_rms,
-        cy_rms: m.cy_rms,
-        cn_rms: m.cn_rms,
-        st: m.st,
-        cycles: m.cycles,
-        steps: m.steps,
-        stop: m.stop.word(),
-    }
 }
 
 /// The `#` header lines of static.csv: what was run, at which resolution and Re.

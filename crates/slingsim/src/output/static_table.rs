@@ -8,30 +8,10 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-/// One attitude's averaged coefficients (CONVENTIONS.md axes and reference).
-#[derive(Debug, Clone, PartialEq)]
-pub struct StaticRow {
-    /// Yaw ψ, deg.
-    pub yaw_deg: f64,
-    /// Pitch θ, deg (written only with `--pitch`).
-    pub pitch_deg: f64,
-    /// Time-averaged drag, side-force, yaw-moment coefficients.
-    pub cd: f64,
-    pub cy: f64,
-    pub cn: f64,
-    /// Their rms fluctuation over the averaging window.
-    pub cd_rms: f64,
-    pub cy_rms: f64,
-    pub cn_rms: f64,
-    /// Strouhal number (None: no shedding; an empty field).
-    pub st: Option<f64>,
-    /// Whole cycles averaged.
-    pub cycles: usize,
-    /// Flow steps run.
-    pub steps: u64,
-    /// Why the attitude stopped: cycles, steady or budget.
-    pub stop: &'static str,
-}
+use crate::cmd::static_sweep::{Attitude, Measured};
+
+/// One row of the table: an attitude and what was measured there.
+pub type StaticRow = (Attitude, Measured);
 
 /// Writes the table: each `header` line prefixed by `# `, rows in the order given
 /// (the caller sorts by pitch, then yaw). Numbers in Rust's shortest round-trip form.
@@ -50,16 +30,16 @@ pub fn write(
         "yaw_deg,{}cd,cy,cn,cd_rms,cy_rms,cn_rms,st,cycles,steps,stop",
         if with_pitch { "pitch_deg," } else { "" }
     )?;
-    for r in rows {
+    for (a, r) in rows {
         let pitch = if with_pitch {
-            format!("{},", r.pitch_deg)
+            format!("{},", a.pitch_deg)
         } else {
             String::new()
         };
         writeln!(
             out,
             "{},{pitch}{},{},{},{},{},{},{},{},{},{}",
-            r.yaw_deg,
+            a.yaw_deg,
             r.cd,
             r.cy,
             r.cn,
@@ -69,7 +49,7 @@ pub fn write(
             r.st.map(|s| s.to_string()).unwrap_or_default(),
             r.cycles,
             r.steps,
-            r.stop
+            r.stop.word()
         )?;
     }
     out.flush()
@@ -92,20 +72,20 @@ pub fn plot(path: &Path, rows: &[StaticRow], title: &str) -> Result<(), String> 
         .map_err(|e| e.to_string())?;
     let panels = root.split_evenly((3, 1));
     let mut pitches: Vec<f64> = Vec::new();
-    for r in rows {
-        if !pitches.contains(&r.pitch_deg) {
-            pitches.push(r.pitch_deg);
+    for (a, _) in rows {
+        if !pitches.contains(&a.pitch_deg) {
+            pitches.push(a.pitch_deg);
         }
     }
-    let columns: [(&str, fn(&StaticRow) -> (f64, f64)); 3] = [
+    let columns: [(&str, fn(&Measured) -> (f64, f64)); 3] = [
         ("C_D", |r| (r.cd, r.cd_rms)),
         ("C_Y", |r| (r.cy, r.cy_rms)),
         ("C_N", |r| (r.cn, r.cn_rms)),
     ];
     let (x0, x1) = rows
         .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |a, r| {
-            (a.0.min(r.yaw_deg), a.1.max(r.yaw_deg))
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |b, (a, _)| {
+            (b.0.min(a.yaw_deg), b.1.max(a.yaw_deg))
         });
     let (x0, x1) = if x1 > x0 {
         (x0 - 2.0, x1 + 2.0)
@@ -114,7 +94,7 @@ pub fn plot(path: &Path, rows: &[StaticRow], title: &str) -> Result<(), String> 
     };
     for (area, (name, get)) in panels.iter().zip(columns) {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        for r in rows {
+        for (_, r) in rows {
             let (v, e) = get(r);
             lo = lo.min(v - e);
             hi = hi.max(v + e);
@@ -140,10 +120,10 @@ pub fn plot(path: &Path, rows: &[StaticRow], title: &str) -> Result<(), String> 
             let c = COLOURS[k % COLOURS.len()];
             let pts: Vec<(f64, f64, f64)> = rows
                 .iter()
-                .filter(|r| r.pitch_deg == *p)
-                .map(|r| {
+                .filter(|(a, _)| a.pitch_deg == *p)
+                .map(|(a, r)| {
                     let (v, e) = get(r);
-                    (r.yaw_deg, v, e)
+                    (a.yaw_deg, v, e)
                 })
                 .collect();
             let s = chart

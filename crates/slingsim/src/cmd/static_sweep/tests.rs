@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 
 use super::*;
 use crate::case::Override;
+use crate::output::static_table::StaticRow;
 
 /// A case of a box body `l × w × h` (m) in air at `speed` (m/s) and viscosity `mu`
 /// (Pa·s), with the `[aero]` lbm table `aero` (TOML lines). The sling only fixes the
@@ -317,9 +318,11 @@ fn static_csv_is_an_aero_coefficient_table() {
         .map(|k| {
             let y = 15.0 * k as f64;
             let b = y.to_radians();
-            StaticRow {
+            let a = Attitude {
                 yaw_deg: y,
                 pitch_deg: 0.0,
+            };
+            let m = Measured {
                 cd: 0.9 + 0.3 * b.sin().powi(2),
                 cy: if k == 0 || k == 6 {
                     0.004
@@ -332,9 +335,12 @@ fn static_csv_is_an_aero_coefficient_table() {
                 cn_rms: 0.003,
                 st: if k == 3 { None } else { Some(0.13) },
                 cycles: 8,
+                transient_steps: 200,
+                window_steps: 800,
                 steps: 1000,
-                stop: "cycles",
-            }
+                stop: Stop::Cycles,
+            };
+            (a, m)
         })
         .collect();
     let path = dir.join("static.csv");
@@ -342,7 +348,7 @@ fn static_csv_is_an_aero_coefficient_table() {
     let t = aero::CoefficientTable::from_path(&path).unwrap();
     assert_eq!(t.yaw_nodes_deg().len(), 7);
     let c = t.coefficients_deg(45.0);
-    assert!((c.cd - rows[3].cd).abs() < 1e-12 && (c.cn - rows[3].cn).abs() < 1e-12);
+    assert!((c.cd - rows[3].1.cd).abs() < 1e-12 && (c.cn - rows[3].1.cn).abs() < 1e-12);
     // The 0.004 noise at 0° is inside aero's symmetry tolerance and read as zero.
     assert_eq!(t.coefficients_deg(0.0).cy, 0.0);
     let _ = std::fs::remove_dir_all(&dir);
