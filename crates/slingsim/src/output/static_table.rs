@@ -6,6 +6,7 @@
 use std::io::Write;
 use std::path::Path;
 
+use lbm::output::OutputError;
 use plotters::prelude::*;
 
 use crate::cmd::static_sweep::{Attitude, Measured};
@@ -15,13 +16,23 @@ pub type StaticRow = (Attitude, Measured);
 
 /// Writes the table: each `header` line prefixed by `# `, rows in the order given
 /// (the caller sorts by pitch, then yaw). Numbers in Rust's shortest round-trip form.
+/// Atomically ([`lbm::output::write_atomic`]): a run killed while writing leaves the
+/// previous static.csv or none, never a torn table that aero would read short.
 pub fn write(
     path: &Path,
     header: &[String],
     rows: &[StaticRow],
     with_pitch: bool,
+) -> Result<(), OutputError> {
+    lbm::output::write_atomic(path, |out| write_rows(out, header, rows, with_pitch))
+}
+
+fn write_rows(
+    out: &mut impl Write,
+    header: &[String],
+    rows: &[StaticRow],
+    with_pitch: bool,
 ) -> std::io::Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
     for h in header {
         writeln!(out, "# {}", h.replace('\n', " "))?;
     }
@@ -52,7 +63,7 @@ pub fn write(
             r.stop.word()
         )?;
     }
-    out.flush()
+    Ok(())
 }
 
 const COLOURS: [RGBColor; 4] = [
@@ -62,8 +73,16 @@ const COLOURS: [RGBColor; 4] = [
     RGBColor(148, 103, 189),
 ];
 
-/// `static.png`: C_D, C_Y and C_N against yaw (one curve per pitch), bars ± rms.
+/// `static.png`: C_D, C_Y and C_N against yaw (one curve per pitch), bars ± rms;
+/// written atomically ([`lbm::output::write_atomic_via`]) like static.csv.
 pub fn plot(path: &Path, rows: &[StaticRow], title: &str) -> Result<(), String> {
+    lbm::output::write_atomic_via(path, |tmp| {
+        draw(tmp, rows, title).map_err(std::io::Error::other)
+    })
+    .map_err(|e| e.to_string())
+}
+
+fn draw(path: &Path, rows: &[StaticRow], title: &str) -> Result<(), String> {
     super::plots::register_fonts();
     let root = BitMapBackend::new(path, (900, 1000)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| e.to_string())?;
