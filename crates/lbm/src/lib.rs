@@ -48,5 +48,5 @@ pub use grid::{Grid, MacroFields};
 pub use lattice::{Lattice, D3Q19, D3Q27};
 pub use moving_body::{MovingBody, Refill};
 pub use obstacle::Obstacle;
-pub use snapshot::{FlowState, MovingBodyState};
+pub use snapshot::{FlowShape, FlowState, MovingBodyState};
 pub use storage::{F16s, Storage};

@@ -89,6 +89,127 @@ fn mismatch(what: String) -> LbmError {
     LbmError::StateMismatch(what)
 }
 
+/// What a flow is, as far as a saved [`FlowState`] has to fit it: enough to check a
+/// state ([`FlowState::check_fits`]) before the flow is even built, e.g. before a
+/// resumed run touches its outputs.
+#[derive(Clone, Copy, Debug)]
+pub struct FlowShape<'a> {
+    /// Lattice name ([`Lattice::NAME`]).
+    pub lattice: &'a str,
+    /// Its number of directions ([`Lattice::Q`]).
+    pub q: usize,
+    /// Storage name ([`Storage::NAME`]).
+    pub storage: &'a str,
+    /// Grid cells along x, y, z.
+    pub dims: [usize; 3],
+    /// Number of obstacles of the flow.
+    pub obstacles: usize,
+    /// The obstacle number of each moving body, in the order they are given.
+    pub bodies: &'a [usize],
+}
+
+impl FlowState {
+    /// Checks that this state fits a flow of `shape`: version, lattice, storage, grid,
+    /// obstacle and body counts, each body's obstacle number and finite pose, every
+    /// saved index in range. Errors name the first mismatch. Reads nothing of a flow,
+    /// so a caller can refuse a checkpoint before anything is overwritten.
+    pub fn check_fits(&self, shape: &FlowShape<'_>) -> Result<(), LbmError> {
+        let state = self;
+        if state.version != FLOW_STATE_VERSION {
+            return Err(mismatch(format!(
+                "flow state version {}, this build reads {FLOW_STATE_VERSION}",
+                state.version
+            )));
+        }
+        if state.lattice != shape.lattice || state.storage != shape.storage {
+            return Err(mismatch(format!(
+                "saved on a {} {} lattice, this flow is {} {}",
+                state.lattice, state.storage, shape.lattice, shape.storage
+            )));
+        }
+        let dims = shape.dims;
+        if state.dims != dims {
+            return Err(mismatch(format!(
+                "saved on a {:?} grid, this flow's grid is {:?}",
+                state.dims, dims
+            )));
+        }
+        let cells = dims[0] * dims[1] * dims[2];
+        let n_obstacles = shape.obstacles;
+        if state.obstacles.len() != n_obstacles {
+            return Err(mismatch(format!(
+                "{} saved obstacles, this flow has {n_obstacles}",
+                state.obstacles.len()
+            )));
+        }
+        if state.bodies.len() != shape.bodies.len() {
+            return Err(mismatch(format!(
+                "{} saved moving bodies, {} given",
+                state.bodies.len(),
+                shape.bodies.len()
+            )));
+        }
+        for (s, &obstacle) in state.bodies.iter().zip(shape.bodies) {
+            s.check(obstacle)?;
+        }
+        for (k, o) in state.obstacles.iter().enumerate() {
+            let bad_cell = o.solid_cells.iter().any(|&c| c >= cells)
+                || o.solid_cells.windows(2).any(|w| w[0] >= w[1]);
+            let bad_link = o
+                .links
+                .iter()
+                .any(|&(c, d, q)| c >= cells || d as usize >= shape.q || !(q > 0.0 && q <= 1.0));
+            if bad_cell || bad_link {
+                return Err(mismatch(format!(
+                    "obstacle {k} has a cell, direction or wall distance out of range"
+                )));
+            }
+        }
+        for &(cell, dir, ob, link, far) in &state.wall_rules {
+            let links = state
+                .obstacles
+                .get(ob as usize)
+                .map_or(0, |o| o.links.len());
+            if cell >= cells
+                || dir as usize >= shape.q
+                || link as usize >= links
+                || far.is_some_and(|f| f >= cells)
+            {
+                return Err(mismatch(format!(
+                    "a wall rule (cell {cell}, direction {dir}, obstacle {ob}, link {link}) is out of range"
+                )));
+            }
+        }
+        Ok(())
+    }
+}
+
+impl MovingBodyState {
+    /// Checks that this is the state of the body of obstacle number `obstacle`, with a
+    /// finite pose, reference and pending momentum.
+    pub fn check(&self, obstacle: usize) -> Result<(), LbmError> {
+        if self.obstacle != obstacle {
+            return Err(mismatch(format!(
+                "a saved moving body is obstacle {}, this one is obstacle {obstacle}",
+                self.obstacle
+            )));
+        }
+        let all = self
+            .position
+            .iter()
+            .chain(&self.attitude)
+            .chain(&self.reference)
+            .chain(&self.exchange_force)
+            .chain(&self.exchange_torque);
+        if all.into_iter().any(|v| !v.is_finite()) {
+            return Err(mismatch(
+                "a saved moving body has a non-finite pose, reference or momentum".into(),
+            ));
+        }
+        Ok(())
+    }
+}
+
 impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
     /// The population storage as held (see [`crate::Grid::raw_populations`]).
     pub fn raw_populations(&self) -> &[S] {
@@ -151,8 +272,10 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
     /// and flag bytes) into this flow, built again from the same inputs, and into its
     /// moving `bodies` (the same bodies, in the same order). The next step continues
     /// the saved flow bit for bit. Errors, naming the first mismatch, when the state
-    /// belongs to another lattice, storage, grid or set of bodies; the flow is then
-    /// unusable only if the error came after the checks (indices are all checked first).
+    /// belongs to another lattice, storage, grid or set of bodies
+    /// ([`FlowState::check_fits`]) or the arrays have the wrong lengths; every check
+    /// comes before anything is written, so a refused state leaves the flow and its
+    /// bodies as they were.
     pub fn restore_state(
         &mut self,
         state: &FlowState,
@@ -160,77 +283,25 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
         flags: &[u8],
         bodies: &mut [&mut MovingBody],
     ) -> Result<(), LbmError> {
-        if state.version != FLOW_STATE_VERSION {
-            return Err(mismatch(format!(
-                "flow state version {}, this build reads {FLOW_STATE_VERSION}",
-                state.version
-            )));
-        }
-        if state.lattice != L::NAME || state.storage != S::NAME {
-            return Err(mismatch(format!(
-                "saved on a {} {} lattice, this flow is {} {}",
-                state.lattice,
-                state.storage,
-                L::NAME,
-                S::NAME
-            )));
-        }
+        let numbers: Vec<usize> = bodies.iter().map(|b| b.obstacle()).collect();
+        state.check_fits(&FlowShape {
+            lattice: L::NAME,
+            q: L::Q,
+            storage: S::NAME,
+            dims: self.grid.dims(),
+            obstacles: self.obstacles().len(),
+            bodies: &numbers,
+        })?;
         let dims = self.grid.dims();
-        if state.dims != dims {
-            return Err(mismatch(format!(
-                "saved on a {:?} grid, this flow's grid is {:?}",
-                state.dims, dims
-            )));
-        }
         let cells = self.grid.cells();
-        let n_obstacles = self.obstacles().len();
-        if state.obstacles.len() != n_obstacles {
-            return Err(mismatch(format!(
-                "{} saved obstacles, this flow has {n_obstacles}",
-                state.obstacles.len()
-            )));
-        }
-        if state.bodies.len() != bodies.len() {
-            return Err(mismatch(format!(
-                "{} saved moving bodies, {} given",
-                state.bodies.len(),
-                bodies.len()
-            )));
-        }
-        for (k, o) in state.obstacles.iter().enumerate() {
-            let bad_cell = o.solid_cells.iter().any(|&c| c >= cells)
-                || o.solid_cells.windows(2).any(|w| w[0] >= w[1]);
-            let bad_link = o
-                .links
-                .iter()
-                .any(|&(c, d, q)| c >= cells || d as usize >= L::Q || !(q > 0.0 && q <= 1.0));
-            if bad_cell || bad_link {
-                return Err(mismatch(format!(
-                    "obstacle {k} has a cell, direction or wall distance out of range"
-                )));
-            }
-        }
-        for &(cell, dir, ob, link, far) in &state.wall_rules {
-            let links = state
-                .obstacles
-                .get(ob as usize)
-                .map_or(0, |o| o.links.len());
-            if cell >= cells
-                || dir as usize >= L::Q
-                || link as usize >= links
-                || far.is_some_and(|f| f >= cells)
-            {
-                return Err(mismatch(format!(
-                    "a wall rule (cell {cell}, direction {dir}, obstacle {ob}, link {link}) is out of range"
-                )));
-            }
-        }
         if flags.len() != cells {
             return Err(mismatch(format!(
                 "{} cell flags, this grid has {cells} cells",
                 flags.len()
             )));
         }
+        // The population count is checked by restore_raw before it writes anything;
+        // the bodies' states were checked above, so their restore cannot fail.
         let flags: Vec<CellFlag> = flags.iter().map(|&b| CellFlag(b)).collect();
         self.grid.restore_raw(state.steps, populations, &flags)?;
         for (b, s) in bodies.iter_mut().zip(&state.bodies) {
@@ -412,5 +483,41 @@ mod tests {
                 .unwrap_err()
                 .to_string();
         assert!(e.contains("D3Q27"), "{e}");
+    }
+
+    #[test]
+    fn a_refused_body_state_leaves_the_flow_and_body_untouched() {
+        // A state that fits the grid but not the body: refused before the populations,
+        // flags or step counter are written (the checks all come first).
+        let mut a = build();
+        for n in 0..3 {
+            step(&mut a, n);
+        }
+        let mut state = a.0.save_state(&[&a.1]);
+        let pops = a.0.raw_populations().to_vec();
+        let flags = a.0.flag_bytes();
+        let mut b = build();
+        let before: Vec<u32> = b.0.raw_populations().iter().map(|v| v.to_bits()).collect();
+        let body_before = b.1.save_state();
+        state.bodies[0].position[0] = f64::NAN;
+        let e =
+            b.0.restore_state(&state, &pops, &flags, &mut [&mut b.1])
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("non-finite pose"), "{e}");
+        state.bodies[0].position[0] = 0.0;
+        state.bodies[0].obstacle = 1;
+        let e =
+            b.0.restore_state(&state, &pops, &flags, &mut [&mut b.1])
+                .unwrap_err()
+                .to_string();
+        assert!(e.contains("obstacle 1, this one is obstacle 0"), "{e}");
+        let after: Vec<u32> = b.0.raw_populations().iter().map(|v| v.to_bits()).collect();
+        assert!(
+            before == after,
+            "populations overwritten by a refused state"
+        );
+        assert_eq!(b.0.grid.steps(), 0);
+        assert_eq!(b.1.save_state(), body_before);
     }
 }

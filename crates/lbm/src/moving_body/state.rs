@@ -28,28 +28,17 @@ impl MovingBody {
         }
     }
 
+    /// Obstacle number of the body in its flow.
+    pub fn obstacle(&self) -> usize {
+        self.obstacle
+    }
+
     /// Puts back a state from [`MovingBody::save_state`] of the same body (same
     /// obstacle number); the quaternion is taken as stored (it was unit when saved).
+    /// Refused, with nothing changed, by [`MovingBodyState::check`].
     pub fn restore_state(&mut self, s: &MovingBodyState) -> Result<(), LbmError> {
-        if s.obstacle != self.obstacle {
-            return Err(LbmError::StateMismatch(format!(
-                "a saved moving body is obstacle {}, this one is obstacle {}",
-                s.obstacle, self.obstacle
-            )));
-        }
+        s.check(self.obstacle)?;
         let [w, i, j, k] = s.attitude;
-        let all = s
-            .position
-            .iter()
-            .chain(&s.attitude)
-            .chain(&s.reference)
-            .chain(&s.exchange_force)
-            .chain(&s.exchange_torque);
-        if all.into_iter().any(|v| !v.is_finite()) {
-            return Err(LbmError::StateMismatch(
-                "a saved moving body has a non-finite pose, reference or momentum".into(),
-            ));
-        }
         self.shape.set_pose(Pose {
             position: Vector3::from(s.position),
             attitude: UnitQuaternion::new_unchecked(Quaternion::new(w, i, j, k)),

@@ -24,8 +24,8 @@ use lbm::boundary::{DomainBoundaries, FaceKind, Inlet, Profile, Sponge};
 use lbm::geometry::{GridSpec, Pose};
 use lbm::units::{memory_bytes, PopulationPrecision, UnitSystem};
 use lbm::{
-    Collision, FlowCase, FlowState, ForceTorque, Grid, Lattice, MacroFields, MovingBody, Obstacle,
-    Refill,
+    Collision, FlowCase, FlowShape, FlowState, ForceTorque, Grid, Lattice, MacroFields, MovingBody,
+    Obstacle, Refill, Storage,
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
@@ -373,7 +373,7 @@ fn build<L: Lattice, C: Collision + 'static>(
         RefillName::Equilibrium => Refill::Equilibrium,
         RefillName::Extrapolated => Refill::ExtrapolatedNonEquilibrium,
     };
-    let body = MovingBody::new(plan.spec, shape, 0, cg, refill);
+    let body = MovingBody::new(plan.spec, shape, BODY_OBSTACLE, cg, refill);
     Ok(Box::new(Flow { case: flow, body }))
 }
 
@@ -605,16 +605,17 @@ impl<'a> CoupledRun<'a> {
                 "the checkpoint holds no flow field (it is not of a coupled run); restart the run"
             );
         };
+        // Every check before the flow is overwritten: a refused checkpoint leaves this
+        // run as built.
         check_coupled_carry(&c.carry, &self.plan)?;
-        self.flow.restore(&c.state, &c.populations, &c.flags)?;
-        if let [s] = r.carry.states[..] {
-            self.states = [s];
-        } else {
+        let [state] = r.carry.states[..] else {
             anyhow::bail!(
                 "the checkpoint holds {} body states, the case has 1; restart the run",
                 r.carry.states.len()
             );
-        }
+        };
+        self.flow.restore(&c.state, &c.populations, &c.flags)?;
+        self.states = [state];
         self.integrator = r.carry.integrator;
         self.max_tension = r.carry.max_tension;
         self.prev = c
@@ -646,6 +647,25 @@ pub fn check_coupled_carry(c: &CoupledCarry, plan: &FlowPlan) -> anyhow::Result<
             c.cells, c.dt_flow, c.substeps, plan.spec.n, plan.units.dt, plan.substeps
         );
     }
+    Ok(())
+}
+
+/// The body is the flow's only obstacle, number 0 ([`build`]).
+const BODY_OBSTACLE: usize = 0;
+
+/// Refuses a checkpoint's `flow.state` that does not fit the flow this case builds
+/// (lattice of its collision, f32 storage, the plan's grid, one moving body), naming
+/// the mismatch; checkable before the flow is built or any output is touched.
+pub fn check_flow_state(state: &FlowState, plan: &FlowPlan, s: &LbmSettings) -> anyhow::Result<()> {
+    let (lattice, q) = lattice_of(s);
+    state.check_fits(&FlowShape {
+        lattice,
+        q,
+        storage: <f32 as Storage>::NAME,
+        dims: plan.spec.n,
+        obstacles: 1,
+        bodies: &[BODY_OBSTACLE],
+    })?;
     Ok(())
 }
 

@@ -7,8 +7,9 @@ use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context};
+use lbm::FlowState;
 
-use super::coupled::{check_coupled_carry, coupling_steps, FlowPlan};
+use super::coupled::{check_coupled_carry, check_flow_state, coupling_steps, FlowPlan};
 use super::loop_state::{CoupledCarry, CoupledResume, OwnedCarry};
 use super::simulate::{LoopView, Outcome, Resume, RowSink, SimOptions};
 use crate::case::resolved::Case;
@@ -368,14 +369,17 @@ fn resume(dir: &Path, overrides: &[Override]) -> anyhow::Result<()> {
             dir.display()
         );
     }
-    // A coupled run's flow, checked against the case's flow plan before any output is
-    // touched (the lattice checks the rest when it is restored).
+    // A coupled run's flow, checked against the case's flow plan and lattice before any
+    // output is touched (the population count is checked, before anything of the flow
+    // is written, when it is restored).
     let coupled = match &case.file.aero {
         crate::case::AeroSpec::Lbm(s) => {
             let carry: CoupledCarry = ck.get_json("coupled").map_err(bad)?;
             let plan = FlowPlan::new(&case, s)?;
-            check_coupled_carry(&carry, &plan)
-                .map_err(|e| anyhow::anyhow!("cannot resume {}: {e}", dir.display()))?;
+            let refuse = |e: anyhow::Error| anyhow::anyhow!("cannot resume {}: {e}", dir.display());
+            check_coupled_carry(&carry, &plan).map_err(refuse)?;
+            let state: FlowState = ck.get_json("flow.state").map_err(bad)?;
+            check_flow_state(&state, &plan, s).map_err(refuse)?;
             let flags = ck.get("flow.flags").map_err(bad)?.to_vec();
             if flags.len() != plan.spec.cells() {
                 bail!(
@@ -387,7 +391,7 @@ fn resume(dir: &Path, overrides: &[Override]) -> anyhow::Result<()> {
             }
             Some(CoupledResume {
                 carry,
-                state: ck.get_json("flow.state").map_err(bad)?,
+                state,
                 populations: ck.get_f32s("flow.populations").map_err(bad)?,
                 flags,
             })
