@@ -303,3 +303,48 @@ fn snapshot_settings_are_validated_by_field() {
         String::from_utf8_lossy(&o.stdout)
     );
 }
+
+/// The files of a snapshot folder, by name, with their bytes.
+fn folder_bytes(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| {
+            let p = e.unwrap().path();
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            (name, std::fs::read(&p).unwrap())
+        })
+        .collect()
+}
+
+/// A run stopped at flow step 23 (between the snapshots of steps 19 and 38) and
+/// resumed writes the uninterrupted run's snapshot folder byte for byte: the `.pvd`
+/// series list the frames of before the stop too, at the same times, and the PNG of
+/// step 38 (after the resume) has the colour scale the first frame chose before it
+/// (no `snapshot_vorticity_max` given). Exact equality: the flow is deterministic.
+#[test]
+fn resumed_run_continues_the_snapshot_series_and_colour_scale() {
+    let dir = scratch("snapshots-resume");
+    let (full, part) = (dir.join("full"), dir.join("part"));
+    ok(tiny_run(&full, &[]));
+    ok(tiny_run(&part, &["run.duration=0.006"]));
+    assert_eq!(
+        pvd_entries(&part.join("snapshots/plane.pvd")).len(),
+        2,
+        "the stopped run should hold the snapshots of steps 0 and 19"
+    );
+    ok(resume(&part, &["run.duration=0.01"]));
+    let (a, b) = (
+        folder_bytes(&full.join("snapshots")),
+        folder_bytes(&part.join("snapshots")),
+    );
+    assert_eq!(
+        a.keys().collect::<Vec<_>>(),
+        b.keys().collect::<Vec<_>>(),
+        "the snapshot folders hold other files"
+    );
+    assert_eq!(pvd_entries(&part.join("snapshots/plane.pvd")).len(), 3);
+    for (name, bytes) in &a {
+        assert!(&b[name] == bytes, "{name} differs after the resume");
+    }
+    assert_same_run(&full, &part);
+}

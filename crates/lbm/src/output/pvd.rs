@@ -65,6 +65,22 @@ impl PvdSeries {
         }
     }
 
+    /// A series that continues `entries` (the files a stopped run listed, as (time in
+    /// s, file)), rewriting the collection with them now.
+    pub fn resumed(
+        path: impl Into<PathBuf>,
+        entries: Vec<(f64, String)>,
+    ) -> Result<Self, OutputError> {
+        let path = path.into();
+        write_pvd(&path, &entries)?;
+        Ok(Self { path, entries })
+    }
+
+    /// Where the collection is written.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
     /// Adds the file `file` (relative to the `.pvd`'s folder) at simulated time `t_s`
     /// (s) and rewrites the collection.
     pub fn push(&mut self, t_s: f64, file: impl Into<String>) -> Result<(), OutputError> {

@@ -458,6 +458,8 @@ struct CoupledRun<'a> {
     trailing: Vec<f64>,
     folded: Vec<f64>,
     max_tension: f64,
+    /// The snapshot PNGs' |ω| scale, 1/s, once chosen (carried by the checkpoint).
+    vorticity_max: Option<f64>,
 }
 
 impl<'a> CoupledRun<'a> {
@@ -482,6 +484,7 @@ impl<'a> CoupledRun<'a> {
             trailing: Vec::new(),
             folded: Vec::new(),
             max_tension: 0.0,
+            vorticity_max: None,
         })
     }
 
@@ -588,6 +591,7 @@ impl<'a> CoupledRun<'a> {
                     substeps: self.plan.substeps,
                     previous_force: self.prev.map(|p| [p.force, p.torque]),
                     wrench: self.wrench,
+                    vorticity_max: self.vorticity_max,
                 },
                 state,
                 populations: self.flow.populations(),
@@ -623,6 +627,7 @@ impl<'a> CoupledRun<'a> {
             .previous_force
             .map(|[force, torque]| ForceTorque { force, torque });
         self.wrench = c.carry.wrench;
+        self.vorticity_max = c.carry.vorticity_max;
         self.step = r.step;
         (self.ts, self.trailing, self.folded) = (r.ts, r.trailing, r.folded);
         Ok(())
@@ -701,6 +706,23 @@ pub fn simulate_coupled(
         Some(dir) => Snapshots::new(dir, &case.file.output, dt)?,
         None => None,
     };
+    // Restored before the recorder below takes the snapshot writer: a resumed run's
+    // writer continues the stopped run's series and colour scale.
+    let resumed = match resume {
+        Some(r) => {
+            run.restore(r)?;
+            tracing::info!(
+                "flow restored at coupling step {} (t = {} s)",
+                run.step,
+                run.time()
+            );
+            if let Some(snap) = snapshots.as_mut() {
+                snap.resume(run.step, dt, run.vorticity_max)?;
+            }
+            Some(run.step)
+        }
+        None => None,
+    };
     let mut hold_wall = 0.0;
     let mut rows = Vec::new();
     let mut error = None;
@@ -732,18 +754,11 @@ pub fn simulate_coupled(
                         "cannot write the flow snapshot at t = {t:.6} s: {e:#}"
                     ));
                 }
+                run.vorticity_max = snap.vorticity_max();
             }
         };
-    let start = match resume {
-        Some(r) => {
-            run.restore(r)?;
-            tracing::info!(
-                "flow restored at coupling step {} (t = {} s)",
-                run.step,
-                run.time()
-            );
-            run.step
-        }
+    let start = match resumed {
+        Some(step) => step,
         None => {
             let th = Instant::now();
             match run.flow.hold(plan.hold_steps) {

@@ -44,6 +44,12 @@ pub struct CoupledCarry {
     pub previous_force: Option<[[f64; 3]; 2]>,
     /// The body-frame wrench held over the last flow step (N, N·m), as in its history row.
     pub wrench: Wrench,
+    /// Top of the snapshot PNGs' |ω| colour scale (1/s) once the first snapshot has
+    /// chosen it, so the frames after a resume share the stopped run's scale. Absent
+    /// (and not written) without snapshots; an older checkpoint without it resumes
+    /// with the scale picked again from its first frame after the resume.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vorticity_max: Option<f64>,
 }
 
 /// The flow of a coupled run, borrowed for a checkpoint.

@@ -10,10 +10,12 @@
 //!   `pressure` (Pa) at its points, and its triangle `Normals`; C_p = (p − p∞)/q∞
 //!   with p∞ the mean pressure two lattice planes downstream of the inlet;
 //! - `vorticity_<step>.png`: the plane's |ω| in viridis, one colour scale for the whole
-//!   run (`snapshot_vorticity_max`, else the first frame's 99th percentile);
+//!   run (`snapshot_vorticity_max`, else the first frame's 99th percentile), kept
+//!   across a resume (the checkpoint carries it);
 //!
 //! each kind listed in `plane.pvd`, `whole.pvd`, `surface.pvd`, rewritten after every
-//! snapshot, so ParaView opens the run so far even if it stopped. `<step>` is the flow
+//! snapshot, so ParaView opens the run so far even if it stopped; a resumed run lists
+//! the stopped run's files again before its own ([`Snapshots::resume`]). `<step>` is the flow
 //! step after the release, six digits. Every file is written atomically
 //! ([`lbm::output::write_atomic`]).
 //!
@@ -255,6 +257,42 @@ impl Snapshots {
             spec: spec.clone(),
             written: 0,
         }))
+    }
+
+    /// Continues the series of a run resumed at flow step `step` (after the release)
+    /// with flow step `dt` (s): each `.pvd` lists again the snapshots the stopped run
+    /// wrote up to `step` (every stride from 0 whose file is there; later ones are
+    /// written anew as the run gets there), at the times the stopped run gave them
+    /// (step · dt, the same bits), and the |ω| colour scale is `vorticity_max`, the one
+    /// it chose (from its checkpoint), unless the case fixes one.
+    pub fn resume(&mut self, step: u64, dt: f64, vorticity_max: Option<f64>) -> Result<()> {
+        let listed = |prefix: &str, ext: &str| -> Vec<(f64, String)> {
+            (0..=step)
+                .step_by(self.stride as usize)
+                .map(|k| (k as f64 * dt, format!("{prefix}_{k:06}.{ext}")))
+                .filter(|(_, name)| self.dir.join(name).is_file())
+                .collect()
+        };
+        let plane = listed("plane", "vti");
+        self.written = plane.len();
+        let path = |s: &PvdSeries| s.path().to_path_buf();
+        self.plane = PvdSeries::resumed(path(&self.plane), plane)?;
+        if let Some(s) = self.whole.take() {
+            self.whole = Some(PvdSeries::resumed(path(&s), listed("whole", "vti"))?);
+        }
+        if let Some(s) = self.surface.take() {
+            self.surface = Some(PvdSeries::resumed(path(&s), listed("surface", "vtp"))?);
+        }
+        if self.spec.snapshot_vorticity_max.is_none() {
+            self.vorticity_max = vorticity_max;
+        }
+        Ok(())
+    }
+
+    /// Top of the PNGs' |ω| colour scale (1/s): the case's, or the one the first
+    /// frame chose; `None` before it.
+    pub fn vorticity_max(&self) -> Option<f64> {
+        self.vorticity_max
     }
 
     /// What `check` says about the snapshots of a coupled run on `grid` (G) with flow
