@@ -4,31 +4,36 @@
 
 mod common;
 
+use std::path::PathBuf;
+
 use common::*;
 
-#[test]
-fn coupled_lbm_run_gives_a_bluff_body_drag_in_body_axes() {
+/// Runs the quick coupled case on the tiny grid (`TINY_COUPLED`) into a fresh
+/// `name` folder, the body held 0.1 s (five flow-through times L/U of the box, to set
+/// up the wake) and then `extra` (duration, output cadence, collision); fails the
+/// test unless the run succeeds. Returns the folder.
+fn tiny_run(name: &str, extra: &[&str]) -> PathBuf {
     let case = cases().join("conex-25mph-lbm-quick.toml");
-    let dir = scratch("coupled-lbm-tiny");
-    // Five flow-through times L/U of the box (the hold) to set up the wake.
+    let dir = scratch(name);
     let o = run_with(
         &case,
         &dir,
-        &[
-            TINY_COUPLED,
-            &[
-                "aero.hold_time=0.1",
-                "run.duration=0.02",
-                "run.output_every=0.001",
-            ],
-        ]
-        .concat(),
+        &[TINY_COUPLED, &["aero.hold_time=0.1"], extra].concat(),
     );
     assert!(
         o.status.success(),
         "{}{}",
         String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
+    );
+    dir
+}
+
+#[test]
+fn coupled_lbm_run_gives_a_bluff_body_drag_in_body_axes() {
+    let dir = tiny_run(
+        "coupled-lbm-tiny",
+        &["run.duration=0.02", "run.output_every=0.001"],
     );
     let s = summary(&dir);
     assert_eq!(s["aero_model"], "lbm");
@@ -58,27 +63,13 @@ fn coupled_lbm_runs_with_the_d3q27_cumulant() {
     // `aero.collision = "cumulant"` switches the flow to D3Q27 and the fast-kernel
     // cumulant operator. The same tiny grid as above, a short hold and a few coupled
     // steps: the run must finish with finite, drag-directed (negative fx_aero) rows.
-    let case = cases().join("conex-25mph-lbm-quick.toml");
-    let dir = scratch("coupled-lbm-cumulant");
-    let o = run_with(
-        &case,
-        &dir,
+    let dir = tiny_run(
+        "coupled-lbm-cumulant",
         &[
-            &["aero.collision=cumulant"],
-            TINY_COUPLED,
-            &[
-                "aero.hold_time=0.1",
-                "run.duration=0.005",
-                "run.output_every=0.001",
-            ],
-        ]
-        .concat(),
-    );
-    assert!(
-        o.status.success(),
-        "{}{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
+            "aero.collision=cumulant",
+            "run.duration=0.005",
+            "run.output_every=0.001",
+        ],
     );
     let fx = column(&dir, "fx_aero");
     assert!(fx.len() >= 3, "{} rows", fx.len());

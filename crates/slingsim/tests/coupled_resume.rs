@@ -32,18 +32,6 @@ fn run(out: &Path, set: &[&str]) -> Output {
     run_with(&quick(), out, &[TINY_COUPLED, &TINY, set].concat())
 }
 
-/// Every line of history.csv is whole and parses, with the header's width.
-fn assert_history_parses(dir: &Path) -> usize {
-    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
-    assert!(text.ends_with('\n'), "partial last line");
-    let width = text.lines().next().unwrap().split(',').count();
-    for l in text.lines().skip(1) {
-        let v: Vec<f64> = l.split(',').map(|f| f.parse().unwrap()).collect();
-        assert_eq!(v.len(), width, "{l}");
-    }
-    text.lines().count() - 1
-}
-
 /// Full run (115 flow steps) vs one stopped at 51 steps (off the 4-step output cadence,
 /// so its last row must go) and resumed to the end.
 fn stop_and_resume_matches(name: &str, scheme: &str) {
@@ -85,45 +73,8 @@ fn coupled_stop_and_resume_is_bit_identical_rk4_live() {
 fn coupled_sigkill_mid_run_then_resume_completes_identically() {
     let dir = scratch("coupled-resume-kill");
     let killed = dir.join("killed");
-    let q = quick();
-    let mut args = vec![
-        "run".to_string(),
-        q.to_str().unwrap().into(),
-        "--out".into(),
-        killed.to_str().unwrap().into(),
-    ];
-    for s in TINY_COUPLED
-        .iter()
-        .chain(&TINY)
-        .chain(&["run.duration=0.1"])
-    {
-        args.extend(["--set".into(), s.to_string()]);
-    }
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_slingsim"))
-        .args(&args)
-        .env("RUST_LOG", "warn")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while !killed.join("checkpoint.prev.bin").exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run finished before it could be killed"
-        );
-        assert!(started.elapsed().as_secs() < 300, "no checkpoint written");
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(20));
-    child.kill().unwrap(); // SIGKILL on Unix
-    let status = child.wait().unwrap();
-    use std::os::unix::process::ExitStatusExt;
-    assert_eq!(
-        status.signal(),
-        Some(9),
-        "the run ended on its own: {status}"
-    );
+    let sets = [TINY_COUPLED, &TINY, &["run.duration=0.1"]].concat();
+    run_and_kill_after_checkpoint(&quick(), &killed, &sets, (2, 20, 300));
     let rows = assert_history_parses(&killed);
     assert!(rows >= 2 && rows < 97, "{rows} rows at the kill");
 

@@ -70,47 +70,9 @@ fn sigkill_mid_run_then_resume_completes_identically() {
     );
     let set = ["run.checkpoint_every=5"];
     let killed = dir.join("killed");
-    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_slingsim"))
-        .args([
-            "run",
-            case.to_str().unwrap(),
-            "--out",
-            killed.to_str().unwrap(),
-        ])
-        .args(["--set", set[0]])
-        .env("RUST_LOG", "warn")
-        .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
-    let started = std::time::Instant::now();
-    while !killed.join("checkpoint.prev.bin").exists() {
-        assert!(
-            child.try_wait().unwrap().is_none(),
-            "the run finished before it could be killed"
-        );
-        assert!(started.elapsed().as_secs() < 120, "no checkpoint written");
-        std::thread::sleep(std::time::Duration::from_millis(5));
-    }
-    std::thread::sleep(std::time::Duration::from_millis(30));
-    child.kill().unwrap(); // SIGKILL on Unix
-    let status = child.wait().unwrap();
-    use std::os::unix::process::ExitStatusExt;
-    assert_eq!(
-        status.signal(),
-        Some(9),
-        "the run ended on its own: {status}"
-    );
-
-    let text = std::fs::read_to_string(killed.join("history.csv")).unwrap();
-    assert!(text.ends_with('\n'), "partial last line");
-    let width = text.lines().next().unwrap().split(',').count();
-    let rows = text.lines().count() - 1;
+    run_and_kill_after_checkpoint(&case, &killed, &set, (5, 30, 120));
+    let rows = assert_history_parses(&killed);
     assert!(rows > 1000 && rows < 40_001, "{rows} rows at the kill");
-    for l in text.lines().skip(1) {
-        let v: Vec<f64> = l.split(',').map(|f| f.parse().unwrap()).collect();
-        assert_eq!(v.len(), width);
-    }
 
     ok(resume(&killed, &[]));
     let full = dir.join("full");

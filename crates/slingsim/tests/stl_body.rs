@@ -124,19 +124,53 @@ fn coupled_run_with_the_stl_shape_matches_the_box_shape() {
     assert!(fx[1].iter().flatten().all(|v| v.is_finite()));
     // The mesh gives the box's solid cells and links (case::body tests), but the
     // lattice's dx follows the body length, which the STL's f32 corners shorten by
-    // 2e-8 relative, so the two runs are not on exactly the same grid. Measured: the
-    // mean drag agrees to 7e-8 relative (2e-7 allowed); the whole histories differ by
-    // up to 6e-2 of some column's range (a near-zero lateral column, not yet
-    // examined: printed as a diagnostic, not asserted).
+    // 2e-8 relative, so the two runs are not on exactly the same grid: the f32 flow
+    // rounds differently and the two lattice forces differ by f32 rounding of the
+    // drag (~1e-6 of it), not of each component. Against its own range a column the
+    // symmetry keeps near zero shows that as a large fraction (mx_aero: 4e-7 N·m of a
+    // 7e-6 N·m range, 6e-2), so each column is compared on the scale of its kind:
+    // forces on the largest drag |fx|, moments on drag × body length L, positions on
+    // L, velocities on U, rates on U/L, the quaternion on 1, angles on 1 rad,
+    // tensions on the weight m g, t on its own range. Measured: 1.1e-6 (fy_aero);
+    // 3e-6 allowed. Different solid cells or links would differ by ≥ 1e-3 of the drag.
+    let (l, u, weight) = (0.23368, 25.0 * 0.44704, 1.490 * 9.80665);
+    let header = header(&dir.join("box"));
+    let k = header.iter().position(|h| h == "fx_aero").unwrap();
+    let drag = fx[0].iter().map(|r| r[k].abs()).fold(0.0, f64::max);
+    let scale = |name: &str, own: f64| match name {
+        "t" => own,
+        "x" | "y" | "z" => l,
+        "u" | "v" | "w" => u,
+        "p" | "q" | "r" => u / l,
+        n if n.starts_with('e') => 1.0,
+        n if n.ends_with("_deg") => 1f64.to_degrees(),
+        n if n.starts_with('f') => drag,
+        n if n.starts_with('m') => drag * l,
+        n if n.starts_with("tension") => weight,
+        n => panic!("history column {n} has no scale here"),
+    };
+    let (mut worst, mut at) = (0.0f64, "");
+    for (c, name) in header.iter().enumerate() {
+        let own = fx[0].iter().map(|r| r[c].abs()).fold(1e-30, f64::max);
+        let s = scale(name, own);
+        for (a, b) in fx[0].iter().zip(&fx[1]) {
+            let d = (a[c] - b[c]).abs() / s;
+            if d > worst {
+                (worst, at) = (d, name);
+            }
+        }
+    }
     let d = max_relative_difference(&fx[0], &fx[1], fx[0].len());
     let fxa = column(&dir.join("stl"), "fx_aero");
     let fxb = column(&dir.join("box"), "fx_aero");
     let mean = |v: &[f64]| v[1..].iter().sum::<f64>() / (v.len() - 1) as f64;
     println!(
-        "coupled STL vs box: max relative difference {d:e}; mean fx_aero {} vs {} N",
+        "coupled STL vs box: largest difference {worst:e} of its kind's scale ({at}); {d:e} of a column's own range; mean fx_aero {} vs {} N",
         mean(&fxa),
         mean(&fxb)
     );
+    assert!(worst < 3e-6, "{at}: {worst:e} of its scale");
+    // The mean drag agrees to 7e-8 relative (measured); 2e-7 allowed.
     assert!(mean(&fxa) < 0.0, "{fxa:?}");
     assert!(
         (mean(&fxa) - mean(&fxb)).abs() < 2e-7 * mean(&fxb).abs(),
@@ -144,4 +178,15 @@ fn coupled_run_with_the_stl_shape_matches_the_box_shape() {
         mean(&fxa),
         mean(&fxb)
     );
+}
+
+/// Column names of history.csv in `dir`.
+fn header(dir: &Path) -> Vec<String> {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    text.lines()
+        .next()
+        .unwrap()
+        .split(',')
+        .map(String::from)
+        .collect()
 }

@@ -196,3 +196,65 @@ pub fn run_ok(case: &Path, out: &Path) -> Output {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     o
 }
+
+/// Every line of history.csv in `dir` is whole and parses as numbers, with the
+/// header's width; returns the number of rows.
+pub fn assert_history_parses(dir: &Path) -> usize {
+    let text = std::fs::read_to_string(dir.join("history.csv")).unwrap();
+    assert!(text.ends_with('\n'), "partial last line");
+    let width = text.lines().next().unwrap().split(',').count();
+    for l in text.lines().skip(1) {
+        let v: Vec<f64> = l.split(',').map(|f| f.parse().unwrap()).collect();
+        assert_eq!(v.len(), width, "{l}");
+    }
+    text.lines().count() - 1
+}
+
+/// Starts `slingsim run CASE --out OUT --set S ...`, waits (polling every `poll_ms`)
+/// until its second checkpoint file (`checkpoint.prev.bin`) exists, lets it run
+/// `settle_ms` more, and kills it with SIGKILL. Fails the test if the run ends on its
+/// own first or writes no second checkpoint within `limit_s` seconds.
+pub fn run_and_kill_after_checkpoint(
+    case: &Path,
+    out: &Path,
+    sets: &[&str],
+    (poll_ms, settle_ms, limit_s): (u64, u64, u64),
+) {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_slingsim"));
+    c.args([
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let mut child = c
+        .env("RUST_LOG", "warn")
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while !out.join("checkpoint.prev.bin").exists() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "the run finished before it could be killed"
+        );
+        assert!(
+            started.elapsed().as_secs() < limit_s,
+            "no checkpoint written"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(poll_ms));
+    }
+    std::thread::sleep(std::time::Duration::from_millis(settle_ms));
+    child.kill().unwrap(); // SIGKILL on Unix
+    let status = child.wait().unwrap();
+    use std::os::unix::process::ExitStatusExt;
+    assert_eq!(
+        status.signal(),
+        Some(9),
+        "the run ended on its own: {status}"
+    );
+}
