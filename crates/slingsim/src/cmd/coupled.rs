@@ -24,11 +24,12 @@ use lbm::boundary::{DomainBoundaries, FaceKind, Inlet, Profile, Sponge};
 use lbm::geometry::{GridSpec, Pose};
 use lbm::units::{memory_bytes, PopulationPrecision, UnitSystem};
 use lbm::{
-    Bgk, Collision, Cumulant, FlowCase, FlowState, ForceTorque, Grid, Lattice, MacroFields,
-    MovingBody, Obstacle, Refill, Trt, D3Q19, D3Q27,
+    Collision, FlowCase, FlowShape, FlowState, ForceTorque, Grid, Lattice, MacroFields, MovingBody,
+    Obstacle, Refill, Storage,
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::loop_state::{CoupledCarry, CoupledView, COUPLED_SECTIONS_VERSION};
 use super::simulate::{LoopCarry, LoopView, Outcome, Resume, RowSink, SimOptions};
 use crate::case::lbm_settings::{CollisionName, LbmSettings, RefillName, Sides};
@@ -54,14 +55,6 @@ pub struct FlowPlan {
     pub substeps: u32,
     /// Population and flag memory, bytes.
     pub memory_bytes: u64,
-}
-
-/// Lattice (name, Q) of a coupled run: the cumulant operator is defined on D3Q27 only.
-pub(crate) fn lattice_of(s: &LbmSettings) -> (&'static str, usize) {
-    match s.collision {
-        CollisionName::Cumulant => (D3Q27::NAME, D3Q27::Q),
-        CollisionName::Trt | CollisionName::Bgk => (D3Q19::NAME, D3Q19::Q),
-    }
 }
 
 /// W → G (and G → W): the 180° turn about y.
@@ -380,7 +373,7 @@ fn build<L: Lattice, C: Collision + 'static>(
         RefillName::Equilibrium => Refill::Equilibrium,
         RefillName::Extrapolated => Refill::ExtrapolatedNonEquilibrium,
     };
-    let body = MovingBody::new(plan.spec, shape, 0, cg, refill);
+    let body = MovingBody::new(plan.spec, shape, BODY_OBSTACLE, cg, refill);
     Ok(Box::new(Flow { case: flow, body }))
 }
 
@@ -389,28 +382,22 @@ fn case_with(
     s: &LbmSettings,
     plan: &FlowPlan,
 ) -> anyhow::Result<Box<dyn CoupledFlow>> {
-    let nu = plan.units.nu_lattice;
-    match s.collision {
-        CollisionName::Trt => {
-            let mut c = Trt::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            build::<D3Q19, _>(case, s, plan, c)
-        }
-        CollisionName::Bgk => {
-            let mut c = Bgk::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            build::<D3Q19, _>(case, s, plan, c)
-        }
-        // Implicit LES (no Smagorinsky term): Geier 2017 parametrised and limited at
-        // τ → ½, the classic operator above ν where that is verified.
-        CollisionName::Cumulant => {
-            build::<D3Q27, _>(case, s, plan, Cumulant::les_from_viscosity(nu)?)
+    /// [`build`] with the case's operator.
+    struct Build<'a> {
+        case: &'a Case,
+        s: &'a LbmSettings,
+        plan: &'a FlowPlan,
+    }
+    impl WithCollision for Build<'_> {
+        type Output = Box<dyn CoupledFlow>;
+        fn call<L: Lattice, C: Collision + 'static>(
+            self,
+            collision: C,
+        ) -> anyhow::Result<Self::Output> {
+            build::<L, C>(self.case, self.s, self.plan, collision)
         }
     }
+    with_collision(s, plan.units.nu_lattice, Build { case, s, plan })
 }
 
 /// Lattice force/torque (G, about the CG) → body-frame wrench in N, N·m.
@@ -471,6 +458,8 @@ struct CoupledRun<'a> {
     trailing: Vec<f64>,
     folded: Vec<f64>,
     max_tension: f64,
+    /// The snapshot PNGs' |ω| scale, 1/s, once chosen (carried by the checkpoint).
+    vorticity_max: Option<f64>,
 }
 
 impl<'a> CoupledRun<'a> {
@@ -495,6 +484,7 @@ impl<'a> CoupledRun<'a> {
             trailing: Vec::new(),
             folded: Vec::new(),
             max_tension: 0.0,
+            vorticity_max: None,
         })
     }
 
@@ -601,6 +591,7 @@ impl<'a> CoupledRun<'a> {
                     substeps: self.plan.substeps,
                     previous_force: self.prev.map(|p| [p.force, p.torque]),
                     wrench: self.wrench,
+                    vorticity_max: self.vorticity_max,
                 },
                 state,
                 populations: self.flow.populations(),
@@ -618,16 +609,17 @@ impl<'a> CoupledRun<'a> {
                 "the checkpoint holds no flow field (it is not of a coupled run); restart the run"
             );
         };
+        // Every check before the flow is overwritten: a refused checkpoint leaves this
+        // run as built.
         check_coupled_carry(&c.carry, &self.plan)?;
-        self.flow.restore(&c.state, &c.populations, &c.flags)?;
-        if let [s] = r.carry.states[..] {
-            self.states = [s];
-        } else {
+        let [state] = r.carry.states[..] else {
             anyhow::bail!(
                 "the checkpoint holds {} body states, the case has 1; restart the run",
                 r.carry.states.len()
             );
-        }
+        };
+        self.flow.restore(&c.state, &c.populations, &c.flags)?;
+        self.states = [state];
         self.integrator = r.carry.integrator;
         self.max_tension = r.carry.max_tension;
         self.prev = c
@@ -635,6 +627,7 @@ impl<'a> CoupledRun<'a> {
             .previous_force
             .map(|[force, torque]| ForceTorque { force, torque });
         self.wrench = c.carry.wrench;
+        self.vorticity_max = c.carry.vorticity_max;
         self.step = r.step;
         (self.ts, self.trailing, self.folded) = (r.ts, r.trailing, r.folded);
         Ok(())
@@ -659,6 +652,25 @@ pub fn check_coupled_carry(c: &CoupledCarry, plan: &FlowPlan) -> anyhow::Result<
             c.cells, c.dt_flow, c.substeps, plan.spec.n, plan.units.dt, plan.substeps
         );
     }
+    Ok(())
+}
+
+/// The body is the flow's only obstacle, number 0 ([`build`]).
+const BODY_OBSTACLE: usize = 0;
+
+/// Refuses a checkpoint's `flow.state` that does not fit the flow this case builds
+/// (lattice of its collision, f32 storage, the plan's grid, one moving body), naming
+/// the mismatch; checkable before the flow is built or any output is touched.
+pub fn check_flow_state(state: &FlowState, plan: &FlowPlan, s: &LbmSettings) -> anyhow::Result<()> {
+    let (lattice, q) = lattice_of(s);
+    state.check_fits(&FlowShape {
+        lattice,
+        q,
+        storage: <f32 as Storage>::NAME,
+        dims: plan.spec.n,
+        obstacles: 1,
+        bodies: &[BODY_OBSTACLE],
+    })?;
     Ok(())
 }
 
@@ -694,6 +706,23 @@ pub fn simulate_coupled(
         Some(dir) => Snapshots::new(dir, &case.file.output, dt)?,
         None => None,
     };
+    // Restored before the recorder below takes the snapshot writer: a resumed run's
+    // writer continues the stopped run's series and colour scale.
+    let resumed = match resume {
+        Some(r) => {
+            run.restore(r)?;
+            tracing::info!(
+                "flow restored at coupling step {} (t = {} s)",
+                run.step,
+                run.time()
+            );
+            if let Some(snap) = snapshots.as_mut() {
+                snap.resume(run.step, dt, run.vorticity_max)?;
+            }
+            Some(run.step)
+        }
+        None => None,
+    };
     let mut hold_wall = 0.0;
     let mut rows = Vec::new();
     let mut error = None;
@@ -725,18 +754,11 @@ pub fn simulate_coupled(
                         "cannot write the flow snapshot at t = {t:.6} s: {e:#}"
                     ));
                 }
+                run.vorticity_max = snap.vorticity_max();
             }
         };
-    let start = match resume {
-        Some(r) => {
-            run.restore(r)?;
-            tracing::info!(
-                "flow restored at coupling step {} (t = {} s)",
-                run.step,
-                run.time()
-            );
-            run.step
-        }
+    let start = match resumed {
+        Some(step) => step,
         None => {
             let th = Instant::now();
             match run.flow.hold(plan.hold_steps) {

@@ -24,18 +24,17 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use anyhow::{bail, Context};
 use dynamics::{from_euler_zyx, BodyState};
 use lbm::geometry::{Pose, Shape};
-use lbm::{
-    Bgk, Collision, Cumulant, FlowCase, ForceTorque, Grid, Lattice, Obstacle, Trt, D3Q19, D3Q27,
-};
+use lbm::{Collision, FlowCase, ForceTorque, Grid, Lattice, Obstacle};
 use nalgebra::Vector3;
 use rayon::prelude::*;
 
 use super::coupled::{domain_boundaries, FlowPlan};
+use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::run::parse_overrides;
 use super::sweep::parse_range;
 use crate::case::lbm_settings::{CollisionName, LbmSettings};
 use crate::case::{AeroSpec, Case, CaseSource};
-use crate::output::static_table::{self, StaticRow};
+use crate::output::static_table;
 
 /// Arguments of `static`.
 #[derive(Debug, clap::Args)]
@@ -205,7 +204,8 @@ impl Stop {
 }
 
 /// Time-averaged coefficients of one attitude (CONVENTIONS.md axes; rms = standard
-/// deviation of the per-sample coefficient over the same window).
+/// deviation of the per-sample coefficient over the same window); with its
+/// [`Attitude`], a row of static.csv ([`static_table::StaticRow`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Measured {
     /// Drag, side-force and yaw-moment coefficients.
@@ -249,49 +249,37 @@ pub fn measure(
     let pose = shape.pose();
     let centre = pose.position + pose.attitude * reference.centre_from_origin;
     let bounds = domain_boundaries(s, plan.units.lattice_speed, tunnel.ramp_steps);
-    let nu = plan.units.nu_lattice;
-    let grid19 = || Grid::<D3Q19>::new(plan.spec.n);
-    let ob19 = || Obstacle::new::<D3Q19>(&plan.spec, shape, &centre);
     let run = Run {
         tunnel,
         reference,
         stop,
         progress,
     };
-    match s.collision {
-        CollisionName::Trt => {
-            let mut c = Trt::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            run.go(FlowCase::new(
-                grid19()?,
-                &plan.spec,
-                c,
-                bounds,
-                vec![ob19()],
-            )?)
-        }
-        CollisionName::Bgk => {
-            let mut c = Bgk::from_viscosity(nu)?;
-            if s.smagorinsky > 0.0 {
-                c = c.with_smagorinsky(s.smagorinsky)?;
-            }
-            run.go(FlowCase::new(
-                grid19()?,
-                &plan.spec,
-                c,
-                bounds,
-                vec![ob19()],
-            )?)
-        }
-        CollisionName::Cumulant => {
-            let c = Cumulant::les_from_viscosity(nu)?;
-            let grid = Grid::<D3Q27>::new(plan.spec.n)?;
-            let ob = Obstacle::new::<D3Q27>(&plan.spec, shape, &centre);
-            run.go(FlowCase::new(grid, &plan.spec, c, bounds, vec![ob])?)
+    /// The held body's flow on the case's lattice, measured by [`Run::go`].
+    struct Measure<'a> {
+        run: Run<'a>,
+        spec: &'a lbm::geometry::GridSpec,
+        shape: &'a dyn Shape,
+        centre: Vector3<f64>,
+        bounds: lbm::boundary::DomainBoundaries,
+    }
+    impl WithCollision for Measure<'_> {
+        type Output = Measured;
+        fn call<L: Lattice, C: Collision + 'static>(self, c: C) -> anyhow::Result<Measured> {
+            let grid = Grid::<L>::new(self.spec.n)?;
+            let ob = Obstacle::new::<L>(self.spec, self.shape, &self.centre);
+            self.run
+                .go(FlowCase::new(grid, self.spec, c, self.bounds, vec![ob])?)
         }
     }
+    let work = Measure {
+        run,
+        spec: &plan.spec,
+        shape,
+        centre,
+        bounds,
+    };
+    with_collision(s, plan.units.nu_lattice, work)
 }
 
 struct Run<'a> {
@@ -547,7 +535,7 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     let mut rows = Vec::new();
     for (a, r) in attitudes.iter().zip(&results) {
         match r {
-            Ok(m) => rows.push(row(a, m)),
+            Ok(m) => rows.push((*a, *m)),
             Err(e) => bail!(
                 "static: attitude yaw {} pitch {} failed: {e:#}",
                 a.yaw_deg,
@@ -568,13 +556,10 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     if let Err(e) = static_table::plot(&out.join("static.png"), &rows, &case_title(&case, u, n)) {
         tracing::warn!("static.png not written: {e}");
     }
-    for (a, m) in attitudes.iter().zip(results.iter().flatten()) {
+    for (a, m) in &rows {
         println!("{}", describe(a, m));
     }
-    let budget = rows
-        .iter()
-        .filter(|r| r.stop == Stop::Budget.word())
-        .count();
+    let budget = rows.iter().filter(|r| r.1.stop == Stop::Budget).count();
     if budget > 0 {
         println!(
             "note: the step budget ({} flow times) ended {budget} of {} attitudes before {} cycles (stop = budget in static.csv); raise --max-flow-times for more",
@@ -621,23 +606,6 @@ fn describe(a: &Attitude, m: &Measured) -> String {
     )
 }
 
-fn row(a: &Attitude, m: &Measured) -> StaticRow {
-    StaticRow {
-        yaw_deg: a.yaw_deg,
-        pitch_deg: a.pitch_deg,
-        cd: m.cd,
-        cy: m.cy,
-        cn: m.cn,
-        cd_rms: m.cd_rms,
-        cy_rms: m.cy_rms,
-        cn_rms: m.cn_rms,
-        st: m.st,
-        cycles: m.cycles,
-        steps: m.steps,
-        stop: m.stop.word(),
-    }
-}
-
 /// The `#` header lines of static.csv: what was run, at which resolution and Re.
 fn provenance(case: &Case, tunnel: &Tunnel, stop: &StopRule, set: &[String]) -> Vec<String> {
     let u = &tunnel.plan.units;
@@ -658,7 +626,7 @@ fn provenance(case: &Case, tunnel: &Tunnel, stop: &StopRule, set: &[String]) -> 
         ),
         format!(
             "lbm: {} {:?}{}, {} cells per L ({} × {} × {} = {} cells, domain {:?} L, {:?} sides), lattice speed {} (Mach {:.3}), tau {:.6}, Re(L) = {:.4e}",
-            super::coupled::lattice_of(s).0,
+            lattice_of(s).0,
             s.collision,
             if s.smagorinsky > 0.0 && s.collision != CollisionName::Cumulant { format!(" + Smagorinsky C_s {}", s.smagorinsky) } else { String::new() },
             u.cells_per_length,
