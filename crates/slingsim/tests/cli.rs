@@ -38,11 +38,7 @@ fn check_prints_reynolds_number_and_swing_period() {
 #[test]
 fn run_writes_history_summary_and_plot_and_refuses_to_overwrite() {
     let dir = scratch("overwrite");
-    let case = write(
-        &dir,
-        "c.toml",
-        &conex_case("box-provisional.csv", 11.176, 1.0),
-    );
+    let case = write(&dir, "c.toml", &conex_case("box-lbm.csv", 11.176, 1.0));
     let out = dir.join("run");
     let args = [
         "run",

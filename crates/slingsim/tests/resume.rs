@@ -12,6 +12,9 @@ use std::path::{Path, PathBuf};
 
 /// The CONEX box at 25 mph (quasi-steady, provisional table), 6 s: long enough for a
 /// mean trailing angle over two swing periods, so the restored event series matter.
+/// The provisional table, not the shipped box-lbm.csv, because the box stays narrow
+/// side forward with it: box-lbm.csv turns it broad side forward at 1.6 s, before any
+/// whole swing period, and leaves `mean_trailing_deg` null.
 fn conex(dir: &Path) -> PathBuf {
     write(
         dir,
