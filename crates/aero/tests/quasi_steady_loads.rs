@@ -139,6 +139,24 @@ fn level_box_side_force_is_along_plus_y_world_and_yaw_moment_about_z() {
     assert!(n20 < 0.0);
 }
 
+/// The shipped CONEX table (box-lbm.csv, `slingsim static`) has C_N > 0 at every node
+/// from 15° to 75° (+0.034 … +0.131, each ≥ 3 of its rms): through the model, a level
+/// box yawed towards either side is turned further from narrow side forward and back
+/// towards broad side forward, which is why the CONEX cases transition (README).
+#[test]
+fn lbm_table_yaw_moment_turns_the_box_from_narrow_to_broad_side_forward() {
+    let m = model(shipped("box-lbm.csv"));
+    let n = |psi: f64| {
+        m.loads(0.0, &input(level(psi), Vector3::zeros(), tunnel()))
+            .moment_body
+            .z
+    };
+    for psi in [5.0, 20.0, 45.0, 70.0, 85.0] {
+        assert!(n(psi) > 0.0, "N({psi}°) = {}", n(psi));
+        assert!(n(-psi) < 0.0 && n(180.0 - psi) < 0.0, "mirrors of {psi}°");
+    }
+}
+
 /// Loads at air velocity `v` and at its mirror image `p·v` must be mirror images:
 /// F' = P F (vector), M' = −P M (pseudovector, det P = −1).
 fn assert_mirror(m: &QuasiSteady, p: Matrix3<f64>, v: Vector3<f64>) {
