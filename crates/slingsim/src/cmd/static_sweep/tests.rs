@@ -292,10 +292,12 @@ fn coarse_sphere_drag_at_re_100_is_near_the_standard_curve() {
 }
 
 /// Sphere at 16 cells across, Mach 0.09, in a 12 × 8 × 8 D free-slip box (1.2 %
-/// blockage), laminar: within 5 % of the standard drag curve (issue 7). About 1.2e10
-/// cell updates; NOT RUN before the deadline (the shared 2-core machine gave ~0.6
-/// MLUPS), and its τ = 0.524 without Smagorinsky may hit the inlet-corner divergence
-/// the coarse grid showed: docs/static.md.
+/// blockage), laminar: within 5 % of the standard drag curve (issue 7). Run on
+/// 2026-12-13 (192 × 128 × 128 cells, nice 19 on the loaded 2-core machine, 3067 s):
+/// `steady` after 7680 steps (2.4e10 cell updates, stable at τ = 0.524), C_D = 1.1459
+/// (rms 8.4e-4), C_Y = −2e-9: +5.4 % from 1.087, so it FAILS its 5 % by 0.4 %. Not yet
+/// known whether the 3.5 D upstream inlet, the steady-stop rule or the resolution
+/// causes the excess: docs/static.md.
 #[test]
 #[ignore]
 fn sphere_drag_at_re_100_matches_the_standard_curve() {
