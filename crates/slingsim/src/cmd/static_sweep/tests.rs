@@ -292,17 +292,17 @@ fn coarse_sphere_drag_at_re_100_is_near_the_standard_curve() {
     assert!(m.cy.abs() < 0.02, "C_Y {}", m.cy);
 }
 
-/// Sphere at 16 cells across, Mach 0.09, in a 12 × 8 × 8 D free-slip box (1.2 %
-/// blockage), laminar: within 5 % of the standard drag curve (issue 7). Run on
-/// 2026-12-13 (192 × 128 × 128 cells, nice 19 on the loaded 2-core machine, 3067 s):
-/// `steady` after 7680 steps (2.4e10 cell updates, stable at τ = 0.524), C_D = 1.1459
-/// (rms 8.4e-4), C_Y = −2e-9: +5.4 % from 1.087, so it FAILS its 5 % by 0.4 %. Not yet
-/// known whether the 3.5 D upstream inlet, the steady-stop rule or the resolution
-/// causes the excess: docs/static.md.
+/// Sphere at 16 cells across, Mach 0.09, in a 14 × 10 × 10 D free-slip box (0.8 %
+/// blockage, inlet 4.5 D ahead), laminar: within 5 % of the standard drag curve
+/// (issue 7). Run on 2026-12-13 (224 × 160 × 160 cells, idle 2-core machine, 1565 s):
+/// `steady` after 8640 steps (4.9e10 cell updates, τ = 0.524), C_D = 1.1332 (rms
+/// 1.1e-3), C_Y = 1.8e-9: +4.2 % from 1.087. The earlier 12 × 8 × 8 D box (1.2 %
+/// blockage, inlet 3.5 D ahead) gave 1.1459 (+5.4 %, failing): confinement is most of
+/// the excess; the rest is the 16-cell resolution and Mach 0.09 (docs/static.md).
 #[test]
 #[ignore]
 fn sphere_drag_at_re_100_matches_the_standard_curve() {
-    let m = sphere_re100(16.0, 0.05, 0.0, [12.0, 8.0, 8.0], 3.5);
+    let m = sphere_re100(16.0, 0.05, 0.0, [14.0, 10.0, 10.0], 4.5);
     assert!(
         (m.cd / SPHERE_CD_RE100 - 1.0).abs() < 0.05,
         "C_D {} vs {SPHERE_CD_RE100}",
