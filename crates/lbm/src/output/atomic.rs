@@ -28,9 +28,20 @@ fn sync_parent(path: &Path) -> std::io::Result<()> {
     File::open(dir)?.sync_all()
 }
 
-fn finish(tmp: &Path, path: &Path) -> Result<(), OutputError> {
-    std::fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
-    sync_parent(path).map_err(|e| OutputError::io(path, e))
+/// Renames a complete, fsynced temporary over `path` (then fsyncs the folder), or
+/// removes it if writing it failed.
+fn finish<T>(tmp: &Path, path: &Path, written: std::io::Result<T>) -> Result<T, OutputError> {
+    match written {
+        Ok(out) => {
+            std::fs::rename(tmp, path).map_err(|e| OutputError::io(path, e))?;
+            sync_parent(path).map_err(|e| OutputError::io(path, e))?;
+            Ok(out)
+        }
+        Err(e) => {
+            let _ = std::fs::remove_file(tmp);
+            Err(OutputError::io(path, e))
+        }
+    }
 }
 
 /// Writes `path` atomically: `write` fills a buffered temporary file beside it
@@ -49,16 +60,7 @@ pub fn write_atomic<T>(
         w.get_ref().sync_all()?;
         Ok(out)
     })();
-    match result {
-        Ok(out) => {
-            finish(&tmp, path)?;
-            Ok(out)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(OutputError::io(path, e))
-        }
-    }
+    finish(&tmp, path, result)
 }
 
 /// As [`write_atomic`] for a writer that opens the file itself (an image encoder):
@@ -73,16 +75,7 @@ pub fn write_atomic_via<T>(
         File::open(&tmp)?.sync_all()?;
         Ok(out)
     });
-    match result {
-        Ok(out) => {
-            finish(&tmp, path)?;
-            Ok(out)
-        }
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(OutputError::io(path, e))
-        }
-    }
+    finish(&tmp, path, result)
 }
 
 #[cfg(test)]
