@@ -89,8 +89,15 @@ impl Layout<'_> {
 /// direction's stream: 64 floats is two cache lines past the next chunk. The
 /// collision and the memory traffic of a chunk otherwise barely overlap (their times
 /// add up); measured with `examples/kernel_cpu_time` at 192³, D3Q19 BGK one core:
-/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256.
+/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256. Only every
+/// second chunk prefetches: touches 16 floats apart hit each 64-byte line once.
 const PREFETCH: usize = 64;
+
+/// Whether the chunk at `x` of a span starting at `a` issues the prefetches.
+#[inline(always)]
+fn prefetching_chunk(x: usize, a: usize) -> bool {
+    (x - a) % 16 == 0
+}
 
 #[inline(always)]
 fn prefetch<S>(p: *const S) {
@@ -205,9 +212,11 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
 ) {
     let mut x = a;
     while x + 8 <= b {
-        for_each_dir!(L::Q, i => {
-            prefetch(p[i].wrapping_add(x + PREFETCH));
-        });
+        if prefetching_chunk(x, a) {
+            for_each_dir!(L::Q, i => {
+                prefetch(p[i].wrapping_add(x + PREFETCH));
+            });
+        }
         even_cells::<L, S, C, F8>(p, x, col, force);
         x += 8;
     }
@@ -232,9 +241,11 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
         let lanes = (b - x).min(8);
         if lanes == 8 && x >= 1 && x + 8 < nx {
             // q[i] covers both the read (through q[ī]) and the write streams.
-            for_each_dir!(L::Q, i => {
-                prefetch(q[i].wrapping_add(x + PREFETCH));
-            });
+            if prefetching_chunk(x, a) {
+                for_each_dir!(L::Q, i => {
+                    prefetch(q[i].wrapping_add(x + PREFETCH));
+                });
+            }
             odd_cells::<L, S, C, F8>(q, x, col, force);
         } else if lanes == 8 {
             odd_row_end::<L, S, C>(q, x, nx, col, force);
