@@ -1,6 +1,7 @@
 //! Single-thread kernel cost in CPU time (from /proc/self/task/*/schedstat), which
 //! stays meaningful when other processes share the cores and wall-clock MLUPS do
-//! not: `cargo run --release -p lbm --example kernel_cpu_time [-- N]`.
+//! not: `cargo run --release -p lbm --example kernel_cpu_time [-- N [FILTER]]`; FILTER
+//! keeps the kernels whose line starts with it ("D3Q19 trt fp32", "D3Q27"), for profiling one.
 
 use lbm::collision::cumulant::CumulantParams;
 use lbm::{Bgk, Collision, Cumulant, F16s, Grid, Lattice, Storage, Trt, D3Q19, D3Q27};
@@ -17,7 +18,11 @@ fn cpu_ns() -> u64 {
     .sum()
 }
 
-fn time<L: Lattice, S: Storage, C: Collision>(n: usize, col: &C, label: &str) {
+fn time<L: Lattice, S: Storage, C: Collision>(n: usize, col: &C, label: &str, filter: &str) {
+    let name = format!("{} {label} {}", L::NAME, S::NAME);
+    if !name.starts_with(filter) {
+        return;
+    }
     let mut g = Grid::<L, S>::new([n, n, n]).expect("grid");
     for z in 0..n {
         for y in 0..n {
@@ -40,9 +45,7 @@ fn time<L: Lattice, S: Storage, C: Collision>(n: usize, col: &C, label: &str) {
     let per = best as f64 / (2.0 * g.cells() as f64);
     let bytes = Grid::<L, S>::bytes_per_update() as f64;
     println!(
-        "{} {label} {}: {per:.2} ns/cell = {:.1} MLUPS/core, {:.1} GB/s/core",
-        L::NAME,
-        S::NAME,
+        "{name}: {per:.2} ns/cell = {:.1} MLUPS/core, {:.1} GB/s/core",
         1e3 / per,
         bytes / per
     );
@@ -53,6 +56,8 @@ fn main() {
         .nth(1)
         .and_then(|v| v.parse().ok())
         .unwrap_or(128);
+    let filter = std::env::args().nth(2).unwrap_or_default();
+    let filter = filter.as_str();
     rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build_global()
@@ -78,13 +83,13 @@ fn main() {
     let les = Trt::from_viscosity(1e-4)
         .and_then(|t| t.with_smagorinsky(0.16))
         .expect("les");
-    time::<D3Q19, f32, _>(n, &bgk, "bgk");
-    time::<D3Q19, f32, _>(n, &trt, "trt");
-    time::<D3Q19, f32, _>(n, &les, "trt+smag");
-    time::<D3Q19, F16s, _>(n, &bgk, "bgk");
-    time::<D3Q27, f32, _>(n, &bgk, "bgk");
-    time::<D3Q27, f32, _>(n, &trt, "trt");
-    time::<D3Q27, F16s, _>(n, &trt, "trt");
+    time::<D3Q19, f32, _>(n, &bgk, "bgk", filter);
+    time::<D3Q19, f32, _>(n, &trt, "trt", filter);
+    time::<D3Q19, f32, _>(n, &les, "trt+smag", filter);
+    time::<D3Q19, F16s, _>(n, &bgk, "bgk", filter);
+    time::<D3Q27, f32, _>(n, &bgk, "bgk", filter);
+    time::<D3Q27, f32, _>(n, &trt, "trt", filter);
+    time::<D3Q27, F16s, _>(n, &trt, "trt", filter);
     let cumulant = Cumulant::new(CumulantParams::fourth_order(1.99)).expect("cumulant");
-    time::<D3Q27, f32, _>(n, &cumulant, "cumulant");
+    time::<D3Q27, f32, _>(n, &cumulant, "cumulant", filter);
 }

@@ -1,51 +1,102 @@
-//! Portable 8-wide single-precision vector and the `Real` abstraction that lets one
-//! collision routine run on one cell (`f32`) or on eight cells of a row (`F8`).
+//! Portable single-precision vectors and the `Real` abstraction that lets one
+//! collision routine run on one cell (`f32`) or on a chunk of consecutive cells of a
+//! row (`F8`, `F16x`).
 //!
-//! With AVX (`target-cpu=native` on x86-64) `F8` wraps one `__m256` register and its
-//! operators are the AVX instructions; elsewhere it is a `[f32; 8]` with lane-wise
-//! loops. A plain array was as fast as intrinsics for BGK in the probe of
+//! [`Vector`] is the chunk the fast kernel works in: sixteen lanes (`F16x`, one
+//! `__m512`) where the build targets AVX-512, otherwise eight (`F8`, one `__m256` with
+//! AVX, or a `[f32; 8]`). Sixteen lanes halve the instructions per cell of the same
+//! memory traffic, which is what the D3Q19 kernels lacked to reach the roofline here
+//! (docs/lbm.md, "Speed"). Without the instruction set a vector is a plain array with
+//! lane-wise loops. An array was as fast as intrinsics for BGK in the probe of
 //! lbm-cpu-performance.md but 38 % slower for the heavy collisions: LLVM splits an
 //! array into scalars and has to re-vectorise them, and in a long operator it
-//! spilled lanes instead. Both implementations perform exactly the same IEEE operation
-//! per lane (fused multiply-add only where the target has FMA, for `f32` too), which is
-//! why the scalar oracle and the vector kernel agree bit for bit.
+//! spilled lanes instead. Every implementation performs exactly the same IEEE
+//! operation per lane (fused multiply-add only where the target has FMA, for `f32`
+//! too), which is why the scalar oracle and the vector kernel agree bit for bit.
 
 use crate::storage::Storage;
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-/// Eight single-precision lanes (eight consecutive cells of an x row).
-#[derive(Clone, Copy)]
-#[repr(transparent)]
-pub struct F8(imp::Lanes);
+/// The fast kernel's chunk of a row: the widest vector the build targets.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+pub type Vector = F16x;
+/// The fast kernel's chunk of a row: the widest vector the build targets.
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+pub type Vector = F8;
 
-impl F8 {
-    /// The vector holding `a[k]` in lane k.
+/// Lane-wise `[f32; N]` arithmetic: the fallback of every vector type.
+#[allow(dead_code)]
+mod arr {
     #[inline(always)]
-    pub fn from_array(a: [f32; 8]) -> F8 {
-        F8(imp::from_array(a))
+    fn map2<const N: usize>(a: [f32; N], b: [f32; N], f: impl Fn(f32, f32) -> f32) -> [f32; N] {
+        std::array::from_fn(|k| f(a[k], b[k]))
     }
-    /// The lanes as an array.
     #[inline(always)]
-    pub fn to_array(self) -> [f32; 8] {
-        imp::to_array(self.0)
+    pub fn from_array<const N: usize>(a: [f32; N]) -> [f32; N] {
+        a
+    }
+    #[inline(always)]
+    pub fn to_array<const N: usize>(v: [f32; N]) -> [f32; N] {
+        v
+    }
+    #[inline(always)]
+    pub fn splat<const N: usize>(x: f32) -> [f32; N] {
+        [x; N]
+    }
+    #[inline(always)]
+    pub fn add<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        map2(a, b, |x, y| x + y)
+    }
+    #[inline(always)]
+    pub fn sub<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        map2(a, b, |x, y| x - y)
+    }
+    #[inline(always)]
+    pub fn mul<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        map2(a, b, |x, y| x * y)
+    }
+    #[inline(always)]
+    pub fn div<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        map2(a, b, |x, y| x / y)
+    }
+    #[inline(always)]
+    pub fn neg<const N: usize>(a: [f32; N]) -> [f32; N] {
+        a.map(|x| -x)
+    }
+    #[inline(always)]
+    pub fn abs<const N: usize>(a: [f32; N]) -> [f32; N] {
+        a.map(f32::abs)
+    }
+    #[inline(always)]
+    pub fn sqrt<const N: usize>(a: [f32; N]) -> [f32; N] {
+        a.map(f32::sqrt)
+    }
+    #[inline(always)]
+    pub fn max<const N: usize>(a: [f32; N], b: [f32; N]) -> [f32; N] {
+        map2(a, b, |x, y| if x > y { x } else { y })
+    }
+    #[inline(always)]
+    pub fn mul_add<const N: usize>(a: [f32; N], b: [f32; N], c: [f32; N]) -> [f32; N] {
+        std::array::from_fn(|k| super::fma32(a[k], b[k], c[k]))
+    }
+    /// # Safety
+    /// `p .. p + N` valid for reads.
+    #[inline(always)]
+    pub unsafe fn load<const N: usize>(p: *const f32) -> [f32; N] {
+        std::ptr::read_unaligned(p as *const [f32; N])
+    }
+    /// # Safety
+    /// `p .. p + N` valid for writes.
+    #[inline(always)]
+    pub unsafe fn store<const N: usize>(p: *mut f32, v: [f32; N]) {
+        std::ptr::write_unaligned(p as *mut [f32; N], v)
     }
 }
 
-impl std::fmt::Debug for F8 {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_tuple("F8").field(&self.to_array()).finish()
-    }
-}
-
-impl PartialEq for F8 {
-    fn eq(&self, o: &F8) -> bool {
-        self.to_array() == o.to_array()
-    }
-}
-
+/// AVX intrinsics on `__m256`, with the same contract as `arr` for N = 8.
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 #[allow(unused_unsafe)]
-mod imp {
+mod imp8 {
     use std::arch::x86_64::*;
     pub type Lanes = __m256;
     #[inline(always)]
@@ -125,75 +176,101 @@ mod imp {
 }
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "avx")))]
-mod imp {
+mod imp8 {
     pub type Lanes = [f32; 8];
+    pub use super::arr::*;
+}
+
+/// AVX-512 intrinsics on `__m512`, with the same contract as `arr` for N = 16.
+#[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+#[allow(unused_unsafe)]
+mod imp16 {
+    use std::arch::x86_64::*;
+    pub type Lanes = __m512;
     #[inline(always)]
-    pub fn from_array(a: [f32; 8]) -> Lanes {
-        a
+    pub fn from_array(a: [f32; 16]) -> Lanes {
+        // SAFETY: both are 64 bytes of sixteen f32 lanes in order.
+        unsafe { std::mem::transmute::<[f32; 16], __m512>(a) }
     }
     #[inline(always)]
-    pub fn to_array(v: Lanes) -> [f32; 8] {
-        v
+    pub fn to_array(v: Lanes) -> [f32; 16] {
+        // SAFETY: as in from_array.
+        unsafe { std::mem::transmute::<__m512, [f32; 16]>(v) }
     }
+    // SAFETY (all below): the module exists only when AVX-512F is enabled for the build.
     #[inline(always)]
     pub fn splat(x: f32) -> Lanes {
-        [x; 8]
-    }
-    #[inline(always)]
-    fn map2(a: Lanes, b: Lanes, f: impl Fn(f32, f32) -> f32) -> Lanes {
-        std::array::from_fn(|k| f(a[k], b[k]))
+        unsafe { _mm512_set1_ps(x) }
     }
     #[inline(always)]
     pub fn add(a: Lanes, b: Lanes) -> Lanes {
-        map2(a, b, |x, y| x + y)
+        unsafe { _mm512_add_ps(a, b) }
     }
     #[inline(always)]
     pub fn sub(a: Lanes, b: Lanes) -> Lanes {
-        map2(a, b, |x, y| x - y)
+        unsafe { _mm512_sub_ps(a, b) }
     }
     #[inline(always)]
     pub fn mul(a: Lanes, b: Lanes) -> Lanes {
-        map2(a, b, |x, y| x * y)
+        unsafe { _mm512_mul_ps(a, b) }
     }
     #[inline(always)]
     pub fn div(a: Lanes, b: Lanes) -> Lanes {
-        map2(a, b, |x, y| x / y)
+        unsafe { _mm512_div_ps(a, b) }
     }
+    /// Flips the sign bit, as scalar negation does (integer xor: AVX-512F has no
+    /// float xor without AVX-512DQ).
     #[inline(always)]
     pub fn neg(a: Lanes) -> Lanes {
-        a.map(|x| -x)
+        unsafe {
+            _mm512_castsi512_ps(_mm512_xor_si512(
+                _mm512_castps_si512(a),
+                _mm512_set1_epi32(i32::MIN),
+            ))
+        }
     }
+    /// Clears the sign bit, as `f32::abs` does.
     #[inline(always)]
     pub fn abs(a: Lanes) -> Lanes {
-        a.map(f32::abs)
+        unsafe { _mm512_abs_ps(a) }
     }
     #[inline(always)]
     pub fn sqrt(a: Lanes) -> Lanes {
-        a.map(f32::sqrt)
+        unsafe { _mm512_sqrt_ps(a) }
     }
+    /// `if a > b { a } else { b }` per lane, NaN and ±0 included: vmaxps returns its
+    /// second operand unless the first is greater.
     #[inline(always)]
     pub fn max(a: Lanes, b: Lanes) -> Lanes {
-        map2(a, b, |x, y| if x > y { x } else { y })
+        unsafe { _mm512_max_ps(a, b) }
     }
     #[inline(always)]
     pub fn mul_add(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-        std::array::from_fn(|k| super::fma32(a[k], b[k], c[k]))
+        // AVX-512F includes FMA: every AVX-512 build fuses, so the scalar path must
+        // too (fma32 fuses whenever `fma` is enabled, which AVX-512 targets imply).
+        unsafe { _mm512_fmadd_ps(a, b, c) }
     }
     /// # Safety
-    /// `p .. p + 8` valid for reads.
+    /// `p .. p + 16` valid for reads.
     #[inline(always)]
     pub unsafe fn load(p: *const f32) -> Lanes {
-        std::ptr::read_unaligned(p as *const Lanes)
+        _mm512_loadu_ps(p)
     }
     /// # Safety
-    /// `p .. p + 8` valid for writes.
+    /// `p .. p + 16` valid for writes.
     #[inline(always)]
     pub unsafe fn store(p: *mut f32, v: Lanes) {
-        std::ptr::write_unaligned(p as *mut Lanes, v)
+        _mm512_storeu_ps(p, v)
     }
 }
 
-/// Arithmetic the collision operators need, for one lane (`f32`) or eight (`F8`).
+#[cfg(not(all(target_arch = "x86_64", target_feature = "avx512f")))]
+mod imp16 {
+    pub type Lanes = [f32; 16];
+    pub use super::arr::*;
+}
+
+/// Arithmetic the collision operators need, for one lane (`f32`) or a vector.
 pub trait Real:
     Copy
     + Send
@@ -351,84 +428,141 @@ impl Real for f64 {
     }
 }
 
-macro_rules! lanewise {
-    ($tr:ident, $f:ident) => {
-        impl $tr for F8 {
-            type Output = F8;
+/// A vector type of `$n` lanes over the intrinsics module `$imp`, loading and storing
+/// populations through the `Storage` methods `$load`/`$store` of that width.
+macro_rules! lane_vector {
+    ($(#[$doc:meta])* $name:ident, $n:literal, $imp:ident, $load:ident, $store:ident) => {
+        $(#[$doc])*
+        #[derive(Clone, Copy)]
+        #[repr(transparent)]
+        pub struct $name($imp::Lanes);
+
+        impl $name {
+            /// The vector holding `a[k]` in lane k.
             #[inline(always)]
-            fn $f(self, o: F8) -> F8 {
-                F8(imp::$f(self.0, o.0))
+            pub fn from_array(a: [f32; $n]) -> $name {
+                $name($imp::from_array(a))
+            }
+            /// The lanes as an array.
+            #[inline(always)]
+            pub fn to_array(self) -> [f32; $n] {
+                $imp::to_array(self.0)
+            }
+            /// Raw load of `$n` f32 values.
+            ///
+            /// # Safety
+            /// `p .. p + $n` valid for reads.
+            #[inline(always)]
+            pub(crate) unsafe fn load_f32(p: *const f32) -> $name {
+                $name($imp::load(p))
+            }
+            /// Raw store of `$n` f32 values.
+            ///
+            /// # Safety
+            /// `p .. p + $n` valid for writes.
+            #[inline(always)]
+            pub(crate) unsafe fn store_f32(self, p: *mut f32) {
+                $imp::store(p, self.0)
+            }
+        }
+
+        impl std::fmt::Debug for $name {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.debug_tuple(stringify!($name)).field(&self.to_array()).finish()
+            }
+        }
+
+        impl PartialEq for $name {
+            fn eq(&self, o: &$name) -> bool {
+                self.to_array() == o.to_array()
+            }
+        }
+
+        impl Add for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn add(self, o: $name) -> $name {
+                $name($imp::add(self.0, o.0))
+            }
+        }
+        impl Sub for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn sub(self, o: $name) -> $name {
+                $name($imp::sub(self.0, o.0))
+            }
+        }
+        impl Mul for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn mul(self, o: $name) -> $name {
+                $name($imp::mul(self.0, o.0))
+            }
+        }
+        impl Div for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn div(self, o: $name) -> $name {
+                $name($imp::div(self.0, o.0))
+            }
+        }
+        impl Neg for $name {
+            type Output = $name;
+            #[inline(always)]
+            fn neg(self) -> $name {
+                $name($imp::neg(self.0))
+            }
+        }
+
+        impl Real for $name {
+            const LANES: usize = $n;
+            #[inline(always)]
+            fn splat(v: f32) -> Self {
+                $name($imp::splat(v))
+            }
+            #[inline(always)]
+            fn mul_add(self, a: Self, b: Self) -> Self {
+                $name($imp::mul_add(self.0, a.0, b.0))
+            }
+            #[inline(always)]
+            fn abs(self) -> Self {
+                $name($imp::abs(self.0))
+            }
+            #[inline(always)]
+            fn sqrt(self) -> Self {
+                $name($imp::sqrt(self.0))
+            }
+            #[inline(always)]
+            fn max(self, o: Self) -> Self {
+                $name($imp::max(self.0, o.0))
+            }
+            #[inline(always)]
+            fn lane(self, k: usize) -> f32 {
+                self.to_array()[k]
+            }
+            #[inline(always)]
+            fn set_lane(&mut self, k: usize, v: f32) {
+                let mut a = self.to_array();
+                a[k] = v;
+                *self = $name::from_array(a);
+            }
+            #[inline(always)]
+            unsafe fn load<S: Storage>(p: *const S) -> Self {
+                S::$load(p)
+            }
+            #[inline(always)]
+            unsafe fn store<S: Storage>(self, p: *mut S) {
+                S::$store(p, self)
             }
         }
     };
 }
-lanewise!(Add, add);
-lanewise!(Sub, sub);
-lanewise!(Mul, mul);
-lanewise!(Div, div);
 
-impl Neg for F8 {
-    type Output = F8;
-    #[inline(always)]
-    fn neg(self) -> F8 {
-        F8(imp::neg(self.0))
-    }
-}
-
-impl Real for F8 {
-    const LANES: usize = 8;
-    #[inline(always)]
-    fn splat(v: f32) -> Self {
-        F8(imp::splat(v))
-    }
-    #[inline(always)]
-    fn mul_add(self, a: Self, b: Self) -> Self {
-        F8(imp::mul_add(self.0, a.0, b.0))
-    }
-    #[inline(always)]
-    fn abs(self) -> Self {
-        F8(imp::abs(self.0))
-    }
-    #[inline(always)]
-    fn sqrt(self) -> Self {
-        F8(imp::sqrt(self.0))
-    }
-    #[inline(always)]
-    fn max(self, o: Self) -> Self {
-        F8(imp::max(self.0, o.0))
-    }
-    #[inline(always)]
-    fn lane(self, k: usize) -> f32 {
-        self.to_array()[k]
-    }
-    #[inline(always)]
-    fn set_lane(&mut self, k: usize, v: f32) {
-        let mut a = self.to_array();
-        a[k] = v;
-        *self = F8::from_array(a);
-    }
-    #[inline(always)]
-    unsafe fn load<S: Storage>(p: *const S) -> Self {
-        S::load8(p)
-    }
-    #[inline(always)]
-    unsafe fn store<S: Storage>(self, p: *mut S) {
-        S::store8(p, self)
-    }
-}
-
-/// Raw f32 vector load and store for `Storage for f32`.
-///
-/// # Safety
-/// `p .. p + 8` valid for reads.
-#[inline(always)]
-pub(crate) unsafe fn load_f32(p: *const f32) -> F8 {
-    F8(imp::load(p))
-}
-
-/// # Safety
-/// `p .. p + 8` valid for writes.
-#[inline(always)]
-pub(crate) unsafe fn store_f32(p: *mut f32, v: F8) {
-    imp::store(p, v.0)
-}
+lane_vector!(
+    /// Eight single-precision lanes (eight consecutive cells of an x row).
+    F8, 8, imp8, load8, store8
+);
+lane_vector!(
+    /// Sixteen single-precision lanes (sixteen consecutive cells of an x row).
+    F16x, 16, imp16, load16, store16
+);

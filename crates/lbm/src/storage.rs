@@ -10,7 +10,7 @@
 //! of two, adds no rounding of its own.
 
 use crate::half_float::{f16_bits_to_f32, f32_to_f16_bits};
-use crate::simd::F8;
+use crate::simd::{F16x, F8};
 
 /// A storage format for shifted populations.
 pub trait Storage: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
@@ -41,6 +41,25 @@ pub trait Storage: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
             *p.add(k) = Self::encode(a[k]);
         }
     }
+    /// Loads and decodes 16 consecutive values.
+    ///
+    /// # Safety
+    /// `p .. p + 16` must be valid for reads (no alignment required).
+    #[inline(always)]
+    unsafe fn load16(p: *const Self) -> F16x {
+        F16x::from_array(std::array::from_fn(|k| (*p.add(k)).decode()))
+    }
+    /// Encodes and stores 16 consecutive values.
+    ///
+    /// # Safety
+    /// `p .. p + 16` must be valid for writes (no alignment required).
+    #[inline(always)]
+    unsafe fn store16(p: *mut Self, v: F16x) {
+        let a = v.to_array();
+        for k in 0..16 {
+            *p.add(k) = Self::encode(a[k]);
+        }
+    }
 }
 
 impl Storage for f32 {
@@ -56,11 +75,19 @@ impl Storage for f32 {
     }
     #[inline(always)]
     unsafe fn load8(p: *const Self) -> F8 {
-        crate::simd::load_f32(p)
+        F8::load_f32(p)
     }
     #[inline(always)]
     unsafe fn store8(p: *mut Self, v: F8) {
-        crate::simd::store_f32(p, v)
+        v.store_f32(p)
+    }
+    #[inline(always)]
+    unsafe fn load16(p: *const Self) -> F16x {
+        F16x::load_f32(p)
+    }
+    #[inline(always)]
+    unsafe fn store16(p: *mut Self, v: F16x) {
+        v.store_f32(p)
     }
 }
 
@@ -102,6 +129,25 @@ impl Storage for F16s {
         let h = _mm256_cvtps_ph::<_MM_FROUND_TO_NEAREST_INT>(s);
         _mm_storeu_si128(p as *mut __m128i, h);
     }
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    #[inline(always)]
+    unsafe fn load16(p: *const Self) -> F16x {
+        use std::arch::x86_64::*;
+        let h = _mm256_loadu_si256(p as *const __m256i);
+        let v = _mm512_mul_ps(_mm512_cvtph_ps(h), _mm512_set1_ps(1.0 / F16_SCALE));
+        std::mem::transmute::<__m512, F16x>(v)
+    }
+    #[cfg(all(target_arch = "x86_64", target_feature = "avx512f"))]
+    #[inline(always)]
+    unsafe fn store16(p: *mut Self, v: F16x) {
+        use std::arch::x86_64::*;
+        let s = _mm512_mul_ps(
+            std::mem::transmute::<F16x, __m512>(v),
+            _mm512_set1_ps(F16_SCALE),
+        );
+        let h = _mm512_cvtps_ph::<_MM_FROUND_TO_NEAREST_INT>(s);
+        _mm256_storeu_si256(p as *mut __m256i, h);
+    }
 }
 
 #[cfg(test)]
@@ -118,9 +164,11 @@ mod tests {
         }
     }
 
+    const LANE_VALUES: [f32; 8] = [1e-3, -2e-5, 0.02, 3.0e-7, -0.25, 1.5, 1e-9, -7.7e-3];
+
     #[test]
     fn vector_and_scalar_fp16_paths_agree_bitwise() {
-        let v = F8::from_array([1e-3, -2e-5, 0.02, 3.0e-7, -0.25, 1.5, 1e-9, -7.7e-3]);
+        let v = F8::from_array(LANE_VALUES);
         let mut buf = [F16s(0); 8];
         unsafe { F16s::store8(buf.as_mut_ptr(), v) };
         for k in 0..8 {
@@ -128,6 +176,24 @@ mod tests {
         }
         let back = unsafe { F16s::load8(buf.as_ptr()) };
         for k in 0..8 {
+            assert_eq!(back.to_array()[k].to_bits(), buf[k].decode().to_bits());
+        }
+    }
+
+    #[test]
+    fn sixteen_lane_fp16_path_agrees_with_scalar_bitwise() {
+        // The upper eight lanes hold other values than the lower (sign flipped,
+        // scaled), so a conversion that mixes up halves of the register fails.
+        let v = F16x::from_array(std::array::from_fn(|k| {
+            LANE_VALUES[k % 8] * if k < 8 { 1.0 } else { -1.000_3 }
+        }));
+        let mut buf = [F16s(0); 16];
+        unsafe { F16s::store16(buf.as_mut_ptr(), v) };
+        for k in 0..16 {
+            assert_eq!(buf[k], F16s::encode(v.to_array()[k]), "lane {k}");
+        }
+        let back = unsafe { F16s::load16(buf.as_ptr()) };
+        for k in 0..16 {
             assert_eq!(back.to_array()[k].to_bits(), buf[k].decode().to_bits());
         }
     }

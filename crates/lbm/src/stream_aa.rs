@@ -10,7 +10,7 @@
 //!   of x + c_i reads it.
 //!
 //! A cell reads and writes the same set of slots in both updates, and no two cells
-//! share a slot, so cells can be processed in any order or grouping (8-lane vectors,
+//! share a slot, so cells can be processed in any order or grouping (vectors,
 //! rayon tasks) with bit-identical results.
 //!
 //! Halfway bounce-back off a non-fluid neighbour x − c_i keeps both accesses inside
@@ -21,7 +21,7 @@
 //! of fluid cells whose every lattice neighbour is fluid too, so no link of theirs
 //! bounces back and the boundary hook (called only for cells with a missing link)
 //! never touches them. Spans take the fast path: per-direction row pointers computed
-//! once per row, 8-wide vectors along x, periodic wrap only in chunks that touch a
+//! once per row, `Vector`-wide chunks along x (8 or 16 lanes), periodic wrap only in chunks that touch a
 //! row end (gathered lane by lane, still collided as one vector). The cells between
 //! spans take a scalar per-cell path that checks flags per link and calls the hook.
 //! A wind-tunnel row thus runs vectorised except near its inlet and outlet ends and
@@ -31,7 +31,7 @@
 use crate::collision::Collision;
 use crate::flags::{BoundaryHook, CellFlag};
 use crate::lattice::{opposite, Lattice};
-use crate::simd::{Real, F8};
+use crate::simd::{Real, Vector};
 use crate::storage::Storage;
 use crate::unroll::for_each_dir;
 use rayon::prelude::*;
@@ -89,9 +89,16 @@ impl Layout<'_> {
 /// direction's stream: 64 floats is two cache lines past the next chunk. The
 /// collision and the memory traffic of a chunk otherwise barely overlap (their times
 /// add up); measured with `examples/kernel_cpu_time` at 192³, D3Q19 BGK one core:
-/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256. Only every
-/// second chunk prefetches: touches 16 floats apart hit each 64-byte line once.
+/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256 (8 lanes, Xeon).
+/// On the 2-core EPYC (Zen 2), 256³, two threads, wall time, interleaved runs: no
+/// prefetch 101–113 MLUPS, 64 floats 130–145, 256 or 512 within noise of 64; the
+/// `_MM_HINT_T1` (L2) hint at 64 was slower (109).
+/// Prefetches go 16 floats apart, once per 64-byte line: every chunk of 16 lanes,
+/// every second chunk of 8.
 const PREFETCH: usize = 64;
+
+/// Cells per chunk of the fast path.
+const W: usize = Vector::LANES;
 
 /// Whether the chunk at `x` of a span starting at `a` issues the prefetches.
 #[inline(always)]
@@ -211,14 +218,14 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
     force: Option<[f32; 3]>,
 ) {
     let mut x = a;
-    while x + 8 <= b {
+    while x + W <= b {
         if prefetching_chunk(x, a) {
             for_each_dir!(L::Q, i => {
                 prefetch(p[i].wrapping_add(x + PREFETCH));
             });
         }
-        even_cells::<L, S, C, F8>(p, x, col, force);
-        x += 8;
+        even_cells::<L, S, C, Vector>(p, x, col, force);
+        x += W;
     }
     if x < b {
         even_partial::<L, S, C>(p, x, b - x, col, force);
@@ -238,16 +245,16 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
 ) {
     let mut x = a;
     while x < b {
-        let lanes = (b - x).min(8);
-        if lanes == 8 && x >= 1 && x + 8 < nx {
+        let lanes = (b - x).min(W);
+        if lanes == W && x >= 1 && x + W < nx {
             // q[i] covers both the read (through q[ī]) and the write streams.
             if prefetching_chunk(x, a) {
                 for_each_dir!(L::Q, i => {
                     prefetch(q[i].wrapping_add(x + PREFETCH));
                 });
             }
-            odd_cells::<L, S, C, F8>(q, x, col, force);
-        } else if lanes == 8 {
+            odd_cells::<L, S, C, Vector>(q, x, col, force);
+        } else if lanes == W {
             odd_row_end::<L, S, C>(q, x, nx, col, force);
         } else {
             odd_gathered::<L, S, C>(q, x, lanes, nx, col, force);
@@ -256,7 +263,7 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
     }
 }
 
-/// The last `lanes` (< 8) cells of a span from x0, as one vector whose unused lanes
+/// The last `lanes` (< W) cells of a span from x0, as one vector whose unused lanes
 /// repeat the last cell and are not stored: scalar cells would cost 8× each.
 #[inline(never)]
 unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
@@ -266,13 +273,13 @@ unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let mut f = L::splat(F8::splat(0.0));
+    let mut f = L::splat(Vector::splat(0.0));
     for_each_dir!(L::Q, i => {
-        f[i] = F8::from_array(std::array::from_fn(|k| {
+        f[i] = Vector::from_array(std::array::from_fn(|k| {
             (*p[i].add(x0 + k.min(lanes - 1))).decode()
         }));
     });
-    col.collide::<L, F8>(&mut f, force);
+    col.collide::<L, Vector>(&mut f, force);
     for_each_dir!(L::Q, i => {
         let v = f[i].to_array();
         for k in 0..lanes {
@@ -298,7 +305,7 @@ unsafe fn even_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
     });
 }
 
-/// Up to 8 cells from x0 with periodic wrap in x, as one vector; unused lanes repeat
+/// Up to W cells from x0 with periodic wrap in x, as one vector; unused lanes repeat
 /// the last cell and are not stored.
 #[inline(never)]
 unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
@@ -309,15 +316,15 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let mut f = L::splat(F8::splat(0.0));
+    let mut f = L::splat(Vector::splat(0.0));
     for_each_dir!(L::Q, i => {
         let cx = L::C[i][0] as isize;
-        f[i] = F8::from_array(std::array::from_fn(|k| {
+        f[i] = Vector::from_array(std::array::from_fn(|k| {
             let x = (x0 + k.min(lanes - 1)) as isize;
             (*q[opposite(i)].add(wrap(x - cx, nx))).decode()
         }));
     });
-    col.collide::<L, F8>(&mut f, force);
+    col.collide::<L, Vector>(&mut f, force);
     for_each_dir!(L::Q, i => {
         let cx = L::C[i][0] as isize;
         let v = f[i].to_array();
@@ -328,11 +335,15 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
     });
 }
 
-/// 8 cells from x0 in a chunk that touches a row end. Per direction at most one lane
-/// crosses the end: directions where none does load and store whole vectors (the
-/// ones with c_x = 0 always), the others go lane by lane with the periodic wrap.
-/// Lane by lane for every direction, as before, made these two chunks of a periodic
-/// row cost as much as ten inner ones.
+/// W cells from x0 in a chunk that touches a row end. Per direction at most one lane
+/// crosses the end (by one cell): directions where none does load and store whole
+/// vectors (the ones with c_x = 0 always); the others load the in-row vector next to
+/// the wanted one and shift it by a lane, fetching the wrapped cell alone, and store
+/// likewise. The shifted store also covers one slot the chunk does not own (the first
+/// or last of the W): it writes back the value that slot holds, read just before, and
+/// the slot belongs to a cell of the same row, which this thread updates before or
+/// after this chunk, never concurrently. Lane by lane instead of the shift, the two
+/// row-end chunks of a periodic row cost about four inner chunks each.
 #[inline(never)]
 unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     q: &L::Pops<*mut S>,
@@ -342,33 +353,56 @@ unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     force: Option<[f32; 3]>,
 ) {
     let n = nx as isize;
-    let mut f = L::splat(F8::splat(0.0));
+    let mut f = L::splat(Vector::splat(0.0));
     for_each_dir!(L::Q, i => {
         let src = x0 as isize - L::C[i][0] as isize;
         let row = q[opposite(i)];
-        if src >= 0 && src + 8 <= n {
-            f[i] = F8::load(row.offset(src));
+        f[i] = if src >= 0 && src + W as isize <= n {
+            Vector::load(row.offset(src))
+        } else if src < 0 {
+            // src = −1: lanes [row[nx − 1], row[0 .. W − 1]]
+            let mut a: [f32; W] = Vector::load(row).to_array();
+            a.copy_within(0..W - 1, 1);
+            a[0] = (*row.add(nx - 1)).decode();
+            Vector::from_array(a)
         } else {
-            f[i] = F8::from_array(std::array::from_fn(|k| {
-                (*row.add(wrap(src + k as isize, nx))).decode()
-            }));
-        }
+            // src + W = nx + 1: lanes [row[nx − W + 1 .. nx], row[0]]
+            let mut a: [f32; W] = Vector::load(row.add(nx - W)).to_array();
+            a.copy_within(1..W, 0);
+            a[W - 1] = (*row).decode();
+            Vector::from_array(a)
+        };
     });
-    col.collide::<L, F8>(&mut f, force);
+    col.collide::<L, Vector>(&mut f, force);
     for_each_dir!(L::Q, i => {
         let dst = x0 as isize + L::C[i][0] as isize;
-        if dst >= 0 && dst + 8 <= n {
-            f[i].store(q[i].offset(dst));
+        let row = q[i];
+        if dst >= 0 && dst + W as isize <= n {
+            f[i].store(row.offset(dst));
+        } else if dst < 0 {
+            // dst = −1: lanes 1.. go to row[0 .. W − 1], lane 0 to row[nx − 1];
+            // row[W − 1] keeps its value. The single store comes last, so that with
+            // nx = W it overwrites the kept slot, which is then its own.
+            let v: [f32; W] = f[i].to_array();
+            let mut a = v;
+            a.copy_within(1..W, 0);
+            a[W - 1] = (*row.add(W - 1)).decode();
+            Vector::from_array(a).store(row);
+            *row.add(nx - 1) = S::encode(v[0]);
         } else {
-            let v = f[i].to_array();
-            for k in 0..8 {
-                *q[i].add(wrap(dst + k as isize, nx)) = S::encode(v[k]);
-            }
+            // dst + W = nx + 1: lanes ..W − 1 go to row[nx − W + 1 .. nx], the last
+            // to row[0]; row[nx − W] keeps its value.
+            let v: [f32; W] = f[i].to_array();
+            let mut a = v;
+            a.copy_within(0..W - 1, 1);
+            a[0] = (*row.add(nx - W)).decode();
+            Vector::from_array(a).store(row.add(nx - W));
+            *row = S::encode(v[W - 1]);
         }
     });
 }
 
-/// 8 cells from x (1 ≤ x, x + 8 < nx): no wrap.
+/// W cells from x (1 ≤ x, x + W < nx): no wrap.
 #[inline(always)]
 unsafe fn odd_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
     q: &L::Pops<*mut S>,

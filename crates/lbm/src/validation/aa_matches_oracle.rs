@@ -63,13 +63,15 @@ fn compare_on<L: Lattice, S: Storage, C: Collision>(
     walls: Walls,
     force: Option<[f32; 3]>,
 ) {
-    // 21 cells in x (Block): two 8-lane chunks plus a partial one, the first wrapping
-    // at x = 0; 24 (None): three full chunks, wrapping at both ends; the tunnel is
+    // 2W + 5 cells in x (Block): two chunks of W lanes plus a partial one, the first wrapping
+    // at x = 0; 3W (None): three full chunks, wrapping at both ends; the tunnel is
     // longer so that the spans beside its block hold a full chunk.
+    // W = 8 gives 33, 24 and 21 cells.
+    const W: usize = <crate::simd::Vector as crate::simd::Real>::LANES;
     let dims = match walls {
-        Walls::Tunnel => [33, 9, 6],
-        Walls::None => [24, 9, 6],
-        Walls::Block => [21, 9, 6],
+        Walls::Tunnel => [W + 25, 9, 6],
+        Walls::None => [3 * W, 9, 6],
+        Walls::Block => [2 * W + 5, 9, 6],
     };
     let mut fast = Grid::<L, S>::new(dims).unwrap();
     let mut slow = ReferenceGrid::<L, S>::new(dims).unwrap();
