@@ -54,17 +54,20 @@ impl Collision for Bgk {
     #[inline(always)]
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>) {
         let s = cell_state::<L, V>(f, force);
-        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
         let omega = match &self.smagorinsky {
             None => {
-                // One pass: each pair relaxes as soon as its equilibrium is known.
+                // One pass: each pair relaxes as soon as its equilibrium is known;
+                // g + ω(g^eq − g) as one FMA after the (nearly exact) difference.
                 let omega = V::splat(self.omega);
                 for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
+                    if i == 0 {
+                        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
+                        f[0] = omega.mul_add(e0 - f[0], f[0]);
+                    } else if i % 2 == 1 {
                         let (e, o) = equilibrium_parts::<L, V>(i, &s);
                         let (a, b) = (f[i], f[i + 1]);
-                        f[i] = a + omega * ((e + o) - a);
-                        f[i + 1] = b + omega * ((e - o) - b);
+                        f[i] = omega.mul_add((e + o) - a, a);
+                        f[i + 1] = omega.mul_add((e - o) - b, b);
                     }
                 });
                 omega
@@ -91,10 +94,11 @@ impl Collision for Bgk {
                         f[i + 1] = b + omega * ((eq_e[i] - eq_o[i]) - b);
                     }
                 });
+                let (e0, _) = equilibrium_parts::<L, V>(0, &s);
+                f[0] = f[0] + omega * (e0 - f[0]);
                 omega
             }
         };
-        f[0] = f[0] + omega * (e0 - f[0]);
         if let Some(fb) = force {
             let k = V::splat(1.0) - V::splat(0.5) * omega;
             for_each_dir!(L::Q, i => {

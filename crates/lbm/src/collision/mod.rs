@@ -85,6 +85,10 @@ pub(crate) struct CellState<V> {
     pub usq15: V,
     /// u·F (zero without force)
     pub uf: V,
+    /// ρ − 1 − 1.5ρ|u|²: the velocity-independent part of every even equilibrium
+    pub base: V,
+    /// 3u, so that 3(c·u) needs no product per direction
+    pub u3: [V; 3],
 }
 
 #[inline(always)]
@@ -112,18 +116,28 @@ pub(crate) fn cell_state<L: Lattice, V: Real>(
         u,
         usq15,
         uf,
+        base: drho - rho * usq15,
+        u3: u.map(|a| V::splat(3.0) * a),
     }
 }
 
 /// Even and odd parts of the shifted equilibrium for direction `i` (its opposite has
 /// the same even part and the negated odd part):
 /// even = w(ρ−1 + ρ(4.5(c·u)² − 1.5u²)), odd = 3wρ(c·u).
+///
+/// Written as even = (½wρ)(3c·u)² + w·base and odd = (wρ)(3c·u): the factors in
+/// brackets depend only on the weight class, so every direction of a class shares
+/// them, and a pair costs one product, one FMA and one product after 3c·u, where the
+/// nested form took seven operations. (With the rounded constant 3w in place of w the
+/// Taylor–Green error at n = 64 grew by a fifth: keep the weights as they are.) The BGK and TRT fast paths are compute-bound on
+/// the reference machine (an in-cache grid ran no faster than a 1 GB one), so this is
+/// what their speed depends on.
 #[inline(always)]
 pub(crate) fn equilibrium_parts<L: Lattice, V: Real>(i: usize, s: &CellState<V>) -> (V, V) {
-    let w = V::splat(L::w32(i));
-    let cu = dot_c(L::C[i], s.u);
-    let even = w * (s.drho + s.rho * (V::splat(4.5) * cu * cu - s.usq15));
-    let odd = w * s.rho * (V::splat(3.0) * cu);
+    let w = L::w32(i);
+    let cu3 = dot_c(L::C[i], s.u3);
+    let even = (V::splat(0.5 * w) * s.rho).mul_add(cu3 * cu3, V::splat(w) * s.base);
+    let odd = (V::splat(w) * s.rho) * cu3;
     (even, odd)
 }
 

@@ -73,19 +73,24 @@ impl Collision for Trt {
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>) {
         let s = cell_state::<L, V>(f, force);
         let half = V::splat(0.5);
-        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
         let (wp, wm) = match &self.smagorinsky {
             None => {
                 // One pass: each pair relaxes as soon as its equilibrium is known, so
-                // no Q-long temporaries live on the stack.
+                // no Q-long temporaries live on the stack. The non-equilibrium parts
+                // are one FMA each (½ s exact), the updates two FMAs each.
                 let (wp, wm) = (V::splat(self.omega_plus), V::splat(self.omega_minus));
+                let (nwp, nwm) = (V::splat(-self.omega_plus), V::splat(-self.omega_minus));
                 for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
+                    if i == 0 {
+                        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
+                        f[0] = nwp.mul_add(f[0] - e0, f[0]);
+                    } else if i % 2 == 1 {
                         let (e, o) = equilibrium_parts::<L, V>(i, &s);
-                        let d = wp * (half * (f[i] + f[i + 1]) - e);
-                        let a = wm * (half * (f[i] - f[i + 1]) - o);
-                        f[i] = f[i] - d - a;
-                        f[i + 1] = f[i + 1] - d + a;
+                        let (a, b) = (f[i], f[i + 1]);
+                        let np = half.mul_add(a + b, -e);
+                        let nm = half.mul_add(a - b, -o);
+                        f[i] = nwp.mul_add(np, nwm.mul_add(nm, a));
+                        f[i + 1] = nwp.mul_add(np, wm.mul_add(nm, b));
                     }
                 });
                 (wp, wm)
@@ -113,10 +118,11 @@ impl Collision for Trt {
                         f[i + 1] = f[i + 1] - d + a;
                     }
                 });
+                let (e0, _) = equilibrium_parts::<L, V>(0, &s);
+                f[0] = f[0] - wp * (f[0] - e0);
                 (wp, wm)
             }
         };
-        f[0] = f[0] - wp * (f[0] - e0);
         if let Some(fb) = force {
             let kp = V::splat(1.0) - half * wp;
             let km = V::splat(1.0) - half * wm;
