@@ -14,6 +14,9 @@ pub const MAX_GAP_DEG: f64 = 15.0;
 /// Largest |value| accepted at 0° or 90° for a coefficient the mirror symmetry forces
 /// to zero there. Such values are time-averaging noise and are set to exactly 0 (so the
 /// mirrored curve stays continuous); larger ones mean a wrong yaw or sign convention.
+/// A row that carries the coefficient's unsteadiness (`cy_rms` for `cy`, as
+/// `slingsim static` writes) is allowed its rms instead where that is larger: a mean
+/// within one rms of zero is zero within what the run resolved.
 pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 
 /// Nondimensional loads at one yaw (CONVENTIONS.md "Aerodynamic coefficients").
@@ -160,6 +163,8 @@ impl CoefficientTable {
             line: header_line,
             column: "yaw_deg",
         })?;
+        let rms_cols: Vec<Option<usize>> =
+            COLUMNS.iter().map(|c| find(&format!("{}_rms", c.name))).collect();
         let mut cols = Vec::with_capacity(COLUMNS.len());
         for c in &COLUMNS {
             let idx = find(c.name);
@@ -176,6 +181,7 @@ impl CoefficientTable {
         let mut lines = Vec::new();
         let mut yaw = Vec::new();
         let mut values: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS.len()];
+        let mut rms: Vec<Vec<f64>> = vec![Vec::new(); COLUMNS.len()];
         for rec in rdr.records() {
             let rec = rec.map_err(csv_err)?;
             let line = rec.position().map_or(0, |p| p.line());
@@ -234,6 +240,9 @@ impl CoefficientTable {
                 if let Some(idx) = *idx {
                     values[k].push(number(idx)?);
                 }
+                if let Some(idx) = rms_cols[k] {
+                    rms[k].push(number(idx)?.abs());
+                }
             }
             yaw.push(b);
             lines.push(line);
@@ -264,7 +273,10 @@ impl CoefficientTable {
             let mut v = std::mem::take(&mut values[k]);
             for (end, parity) in [(0, c.about_0), (n - 1, c.about_90)] {
                 if parity == Odd {
-                    if v[end].abs() > SYMMETRY_TOLERANCE {
+                    let tolerance = rms[k].get(end).map_or(SYMMETRY_TOLERANCE, |r| {
+                        r.max(SYMMETRY_TOLERANCE)
+                    });
+                    if v[end].abs() > tolerance {
                         return Err(TableError::Symmetry {
                             file,
                             line: lines[end],
@@ -272,7 +284,7 @@ impl CoefficientTable {
                             index: idx + 1,
                             yaw_deg: yaw[end],
                             value: v[end],
-                            tolerance: SYMMETRY_TOLERANCE,
+                            tolerance,
                         });
                     }
                     v[end] = 0.0;

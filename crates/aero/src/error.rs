@@ -141,7 +141,7 @@ pub enum TableError {
     },
     /// A coefficient that the box's mirror symmetry forces to zero at 0° or 90° is not
     /// near zero there, so the table's angle or sign convention is likely wrong.
-    #[error("{file}:{line}: column `{column}` (col {index}): {value} at {yaw_deg}° must be 0 by the box's mirror symmetry (|value| <= {tolerance}); check the table's yaw and sign conventions")]
+    #[error("{file}:{line}: column `{column}` (col {index}): {value} at {yaw_deg}° must be 0 by the box's mirror symmetry (|value| <= {tolerance}, the larger of 0.02 and the row's `{column}_rms`); check the table's yaw and sign conventions")]
     Symmetry {
         /// The table's path or name.
         file: String,

@@ -345,6 +345,42 @@ fn odd_coefficient_not_zero_at_a_symmetry_angle_is_rejected() {
     assert_names(&e, &["test.csv:3", "`cy`", "mirror"]);
 }
 
+/// A 0–90° table every 10° with a `cy_rms` column (as `slingsim static` writes) whose
+/// 0° row holds C_Y = `cy0` ± `rms0`.
+fn table_with_cy_at_0(cy0: f64, rms0: f64) -> String {
+    let mut s = String::from("yaw_deg,cd,cy,cn,cy_rms\n");
+    for b in (0..=90).step_by(10) {
+        let (cy, rms) = match b {
+            0 => (cy0, rms0),
+            90 => (0.0, 0.01),
+            _ => (0.1, 0.01),
+        };
+        s += &format!("{b},1.0,{cy},0.0,{rms}\n");
+    }
+    s
+}
+
+#[test]
+fn odd_coefficient_within_its_rms_at_a_symmetry_angle_is_read_as_zero() {
+    // 0.03 ± 0.04: zero within what the run resolved, so read as exactly 0.
+    let t = parse(&table_with_cy_at_0(0.03, 0.04)).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(t.coefficients_deg(0.0).cy, 0.0);
+    assert_eq!(t.coefficients_deg(10.0).cy, 0.1);
+    // 0.03 ± 0.01: above its rms and above the 0.02 floor.
+    let e = parse(&table_with_cy_at_0(0.03, 0.01)).unwrap_err();
+    assert!(
+        matches!(e, TableError::Symmetry { tolerance, .. } if tolerance == 0.02),
+        "{e:?}"
+    );
+    // 0.05 ± 0.04: the rms is the bound, and the message says so.
+    let e = parse(&table_with_cy_at_0(0.05, 0.04)).unwrap_err();
+    assert!(
+        matches!(e, TableError::Symmetry { tolerance, .. } if tolerance == 0.04),
+        "{e:?}"
+    );
+    assert_names(&e, &["test.csv:2", "`cy`", "`cy_rms`"]);
+}
+
 #[test]
 fn row_with_wrong_field_count_is_rejected() {
     let e = parse(&table_text(|s| s.replace("\n30,", "\n30,1,"))).unwrap_err();
