@@ -22,7 +22,7 @@
 //! 6. backward transform (x, y, z passes).
 //!
 //! The arithmetic is generic over [`crate::simd::Real`], so the same source serves f32,
-//! f64 and the 8-lane [`crate::simd::F8`] of the fast kernel ([`Cumulant`] is the
+//! f64 and the 8- or 16-lane [`crate::simd::Vector`] of the fast kernel ([`Cumulant`] is the
 //! [`crate::Collision`] that runs it there).
 
 // Index loops over the fixed 3×3×3 cube and the 27 directions are the clearest form of
@@ -344,7 +344,7 @@ impl CumulantRates<f32> {
     }
 }
 
-/// The cumulant operator as a [`Collision`]: runs in the 8-wide AA kernel (and the
+/// The cumulant operator as a [`Collision`]: runs in the vector AA kernel (and the
 /// scalar oracle) on the kernels' shifted populations g = f − w. D3Q27 only:
 /// [`Collision::check_lattice`] refuses other lattices, and [`crate::FlowCase::new`]
 /// calls it.

@@ -1,5 +1,6 @@
 //! Collision operators. Each operator relaxes the Q shifted populations of one cell
-//! (`f32`) or of eight cells at once (`F8`) with the same code, so the vector kernel
+//! (`f32`) or of a chunk of cells at once ([`crate::simd::Vector`]: 8 lanes with AVX,
+//! 16 with AVX-512) with the same code, so the vector kernel
 //! and the scalar oracle agree bit for bit. Body forces enter through Guo's scheme
 //! (Guo, Zheng & Shi 2002): velocity u = (Σ f c + F/2)/ρ in the equilibrium and the
 //! source (1 − ω/2)·w_i[3(c_i − u) + 9(c_i·u)c_i]·F, split into even and odd parts for
@@ -29,8 +30,8 @@ use crate::unroll::for_each_dir;
 pub trait Collision: Sync {
     /// Name in reports and bench.json ("bgk", "trt", "cumulant", …).
     fn name(&self) -> &'static str;
-    /// Replaces the pre-collision populations `f` of one cell (`V = f32`) or eight
-    /// cells (`V = F8`) by the post-collision ones.
+    /// Replaces the pre-collision populations `f` of one cell (`V = f32`) or of a
+    /// chunk (`V = Vector`, 8 or 16 lanes) by the post-collision ones.
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>);
     /// Whether the operator is defined on lattice `L`; an error says which lattice to
     /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
