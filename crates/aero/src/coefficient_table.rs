@@ -163,8 +163,14 @@ impl CoefficientTable {
             line: header_line,
             column: "yaw_deg",
         })?;
-        let rms_cols: Vec<Option<usize>> =
-            COLUMNS.iter().map(|c| find(&format!("{}_rms", c.name))).collect();
+        // Only the coefficients the mirror symmetry zeroes somewhere use their rms.
+        let rms_cols: Vec<Option<usize>> = COLUMNS
+            .iter()
+            .map(|c| {
+                let odd = c.about_0 == Odd || c.about_90 == Odd;
+                odd.then(|| find(&format!("{}_rms", c.name))).flatten()
+            })
+            .collect();
         let mut cols = Vec::with_capacity(COLUMNS.len());
         for c in &COLUMNS {
             let idx = find(c.name);
@@ -241,7 +247,17 @@ impl CoefficientTable {
                     values[k].push(number(idx)?);
                 }
                 if let Some(idx) = rms_cols[k] {
-                    rms[k].push(number(idx)?.abs());
+                    let r = number(idx)?;
+                    if r < 0.0 {
+                        return Err(TableError::NegativeRms {
+                            file,
+                            line,
+                            column: header[idx].to_string(),
+                            index: idx + 1,
+                            value: r,
+                        });
+                    }
+                    rms[k].push(r);
                 }
             }
             yaw.push(b);
@@ -273,9 +289,9 @@ impl CoefficientTable {
             let mut v = std::mem::take(&mut values[k]);
             for (end, parity) in [(0, c.about_0), (n - 1, c.about_90)] {
                 if parity == Odd {
-                    let tolerance = rms[k].get(end).map_or(SYMMETRY_TOLERANCE, |r| {
-                        r.max(SYMMETRY_TOLERANCE)
-                    });
+                    let tolerance = rms[k]
+                        .get(end)
+                        .map_or(SYMMETRY_TOLERANCE, |r| r.max(SYMMETRY_TOLERANCE));
                     if v[end].abs() > tolerance {
                         return Err(TableError::Symmetry {
                             file,

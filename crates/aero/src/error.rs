@@ -93,6 +93,20 @@ pub enum TableError {
         /// The offending value.
         value: f64,
     },
+    /// An rms (standard deviation) column holds a negative value.
+    #[error("{file}:{line}: column `{column}` (col {index}): rms {value} is negative; an rms is a standard deviation, >= 0")]
+    NegativeRms {
+        /// The table's path or name.
+        file: String,
+        /// Line of the row.
+        line: u64,
+        /// Column name.
+        column: String,
+        /// Column number, from 1.
+        index: usize,
+        /// The offending value.
+        value: f64,
+    },
     /// Yaw angles do not strictly increase.
     #[error("{file}:{line}: column `yaw_deg` (col {index}): {value}° does not exceed the previous row's {previous}°; sort the rows and remove duplicates")]
     NotIncreasing {
@@ -141,7 +155,7 @@ pub enum TableError {
     },
     /// A coefficient that the box's mirror symmetry forces to zero at 0° or 90° is not
     /// near zero there, so the table's angle or sign convention is likely wrong.
-    #[error("{file}:{line}: column `{column}` (col {index}): {value} at {yaw_deg}° must be 0 by the box's mirror symmetry (|value| <= {tolerance}, the larger of 0.02 and the row's `{column}_rms`); check the table's yaw and sign conventions")]
+    #[error("{file}:{line}: column `{column}` (col {index}): {value} at {yaw_deg}° must be 0 by the box's mirror symmetry (|value| <= {tolerance}: 0.02, or the row's `{column}_rms` where that is larger); check the table's yaw and sign conventions")]
     Symmetry {
         /// The table's path or name.
         file: String,

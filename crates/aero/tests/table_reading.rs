@@ -379,6 +379,13 @@ fn odd_coefficient_within_its_rms_at_a_symmetry_angle_is_read_as_zero() {
         "{e:?}"
     );
     assert_names(&e, &["test.csv:2", "`cy`", "`cy_rms`"]);
+    // A negative rms is malformed, not a wider tolerance.
+    let e = parse(&table_with_cy_at_0(0.0, -0.04)).unwrap_err();
+    assert!(
+        matches!(e, TableError::NegativeRms { line: 2, .. }),
+        "{e:?}"
+    );
+    assert_names(&e, &["test.csv:2", "`cy_rms`", "negative"]);
 }
 
 #[test]

@@ -246,9 +246,16 @@ mod imp16 {
     }
     #[inline(always)]
     pub fn mul_add(a: Lanes, b: Lanes, c: Lanes) -> Lanes {
-        // AVX-512F includes FMA: every AVX-512 build fuses, so the scalar path must
-        // too (fma32 fuses whenever `fma` is enabled, which AVX-512 targets imply).
-        unsafe { _mm512_fmadd_ps(a, b, c) }
+        // Fused only where `fma` is enabled, the same choice as fma32 and the 8-lane
+        // path (real AVX-512 CPUs have FMA; `+avx512f,-fma` must still agree).
+        #[cfg(target_feature = "fma")]
+        unsafe {
+            _mm512_fmadd_ps(a, b, c)
+        }
+        #[cfg(not(target_feature = "fma"))]
+        {
+            add(mul(a, b), c)
+        }
     }
     /// # Safety
     /// `p .. p + 16` valid for reads.

@@ -21,8 +21,10 @@
 //! of fluid cells whose every lattice neighbour is fluid too, so no link of theirs
 //! bounces back and the boundary hook (called only for cells with a missing link)
 //! never touches them. Spans take the fast path: per-direction row pointers computed
-//! once per row, `Vector`-wide chunks along x (8 or 16 lanes), periodic wrap only in chunks that touch a
-//! row end (gathered lane by lane, still collided as one vector). The cells between
+//! once per row, `Vector`-wide chunks along x (8 or 16 lanes), periodic wrap only in
+//! chunks that touch a row end (the neighbouring in-row vector shifted by one lane, the
+//! wrapped cell fetched alone; a span tail shorter than a vector lane by lane), still
+//! collided as one vector. The cells between
 //! spans take a scalar per-cell path that checks flags per link and calls the hook.
 //! A wind-tunnel row thus runs vectorised except near its inlet and outlet ends and
 //! near a body; the split changes no result bit (the vector and scalar collisions
@@ -233,8 +235,9 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
 }
 
 /// The odd update of the fast span [a, b) of a row of `nx` cells (see `odd_row` for
-/// `q`). Chunks touching a row end wrap periodically lane by lane; the others load
-/// and store whole vectors.
+/// `q`). Whole chunks touching a row end wrap periodically by a one-lane shift
+/// (`odd_row_end`), a shorter tail lane by lane (`odd_gathered`); the others load and
+/// store whole vectors.
 unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
     q: &L::Pops<*mut S>,
     a: usize,

@@ -35,12 +35,16 @@ enum Walls {
     /// rows split into vector spans (starting mid-row, with full and partial chunks)
     /// and scalar cells next to the faces and the block.
     Tunnel,
+    /// All fluid, periodic, rows of the given length: W (the one chunk touches both row
+    /// ends, so a shifted store's kept slot is its own) and W + 1 (a row-end chunk and a
+    /// one-cell tail).
+    Narrow(usize),
 }
 
 fn flag_of(walls: Walls, dims: [usize; 3], [x, y, z]: [usize; 3]) -> CellFlag {
     let b = CellFlag::FIRST_BOUNDARY_KIND.0;
     match walls {
-        Walls::None => CellFlag::FLUID,
+        Walls::None | Walls::Narrow(_) => CellFlag::FLUID,
         Walls::Block if y == 0 || (x > 10 && x < 14 && y > 3 && y < 6 && z == 2) => CellFlag::SOLID,
         Walls::Block => CellFlag::FLUID,
         Walls::Tunnel if x == 0 => CellFlag(b + 1),
@@ -72,6 +76,7 @@ fn compare_on<L: Lattice, S: Storage, C: Collision>(
         Walls::Tunnel => [W + 25, 9, 6],
         Walls::None => [3 * W, 9, 6],
         Walls::Block => [2 * W + 5, 9, 6],
+        Walls::Narrow(nx) => [nx, 9, 6],
     };
     let mut fast = Grid::<L, S>::new(dims).unwrap();
     let mut slow = ReferenceGrid::<L, S>::new(dims).unwrap();
@@ -121,6 +126,18 @@ fn compare_on<L: Lattice, S: Storage, C: Collision>(
                 }
             }
         }
+    }
+}
+
+#[test]
+fn aa_kernel_matches_oracle_bitwise_on_rows_one_vector_long() {
+    const W: usize = <crate::simd::Vector as crate::simd::Real>::LANES;
+    let bgk = Bgk::new(0.6).unwrap();
+    let trt = Trt::new(0.8, 0.25).unwrap();
+    for nx in [W, W + 1] {
+        compare_on::<D3Q19, f32, _>(&bgk, Walls::Narrow(nx), None);
+        compare_on::<D3Q19, F16s, _>(&trt, Walls::Narrow(nx), Some([1e-5, 0.0, 0.0]));
+        compare_on::<D3Q27, f32, _>(&trt, Walls::Narrow(nx), None);
     }
 }
 
