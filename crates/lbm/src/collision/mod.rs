@@ -79,11 +79,8 @@ pub fn density_momentum<L: Lattice, V: Real>(f: &L::Pops<V>) -> (V, [V; 3]) {
 /// The macroscopic state every operator starts from.
 #[derive(Clone, Copy)]
 pub(crate) struct CellState<V> {
-    pub drho: V,
     pub rho: V,
     pub u: [V; 3],
-    /// 1.5 |u|²
-    pub usq15: V,
     /// u·F (zero without force)
     pub uf: V,
     /// ρ − 1 − 1.5ρ|u|²: the velocity-independent part of every even equilibrium
@@ -112,10 +109,8 @@ pub(crate) fn cell_state<L: Lattice, V: Real>(
         None => V::splat(0.0),
     };
     CellState {
-        drho,
         rho,
         u,
-        usq15,
         uf,
         base: drho - rho * usq15,
         u3: u.map(|a| V::splat(3.0) * a),
