@@ -103,9 +103,22 @@ smagorinsky = 0.0"#,
 /// and a 30 flow-time budget gives under one shedding cycle: C_D(±20°) = 1.547/1.458).
 #[test]
 fn box_sweep_is_mirror_symmetric_about_zero_yaw() {
+    assert_mirror_symmetric_about(0.0);
+}
+
+/// The same about 90°: the mirror maps 90° + x to −(90° + x), which the box's 180°
+/// turn symmetry makes 90° − x, so C_D is even and C_Y, C_N odd about 90° too, and the
+/// box broadside on has no mean side force or yaw moment.
+#[test]
+fn box_sweep_is_mirror_symmetric_about_ninety_degrees_yaw() {
+    assert_mirror_symmetric_about(90.0);
+}
+
+fn assert_mirror_symmetric_about(centre: f64) {
     let c = coarse_conex(50.0);
-    let r = sweep(&c, &[-20.0, 0.0, 20.0], |t| StopRule::new(t, 3, 30.0));
-    for (y, m) in [-20, 0, 20].iter().zip(&r) {
+    let yaws = [centre - 20.0, centre, centre + 20.0];
+    let r = sweep(&c, &yaws, |t| StopRule::new(t, 3, 30.0));
+    for (y, m) in yaws.iter().zip(&r) {
         println!("yaw {y}: {m:?}");
     }
     let (m, z, p) = (&r[0], &r[1], &r[2]);
@@ -116,38 +129,50 @@ fn box_sweep_is_mirror_symmetric_about_zero_yaw() {
     let tol = |a: f64, b: f64| a + b;
     assert!(
         (m.cd - p.cd).abs() <= tol(m.cd_rms, p.cd_rms),
-        "C_D even: {} vs {}",
+        "C_D even about {centre}: {} vs {}",
         m.cd,
         p.cd
     );
     assert!(
         (m.cy + p.cy).abs() <= tol(m.cy_rms, p.cy_rms),
-        "C_Y odd: {} vs {}",
+        "C_Y odd about {centre}: {} vs {}",
         m.cy,
         p.cy
     );
     assert!(
         (m.cn + p.cn).abs() <= tol(m.cn_rms, p.cn_rms),
-        "C_N odd: {} vs {}",
+        "C_N odd about {centre}: {} vs {}",
         m.cn,
         p.cn
     );
-    assert!(z.cn.abs() <= z.cn_rms, "C_N(0) = {} ± {}", z.cn, z.cn_rms);
-    assert!(z.cy.abs() <= z.cy_rms, "C_Y(0) = {} ± {}", z.cy, z.cy_rms);
-    // Not a trivial pass: at 20° the box has a side force and yaw moment well above
-    // their noise, and a positive (downstream) bluff-body drag of order one (laminar
-    // Re 50 drag is about twice the high-Re ~1 of Hoerner).
+    assert!(
+        z.cn.abs() <= z.cn_rms,
+        "C_N({centre}) = {} ± {}",
+        z.cn,
+        z.cn_rms
+    );
+    assert!(
+        z.cy.abs() <= z.cy_rms,
+        "C_Y({centre}) = {} ± {}",
+        z.cy,
+        z.cy_rms
+    );
+    // Not a trivial pass: 20° off the symmetry angle the box has a side force and yaw
+    // moment well above their noise, and a positive (downstream) bluff-body drag of
+    // order one (laminar Re 50 drag is about twice the high-Re ~1 of Hoerner).
     assert!(
         p.cy.abs() > 2.0 * tol(m.cy_rms, p.cy_rms),
-        "C_Y(20) = {}",
+        "C_Y({}) = {}",
+        centre + 20.0,
         p.cy
     );
     assert!(
         p.cn.abs() > 2.0 * tol(m.cn_rms, p.cn_rms),
-        "C_N(20) = {}",
+        "C_N({}) = {}",
+        centre + 20.0,
         p.cn
     );
-    assert!((0.5..4.0).contains(&z.cd), "C_D(0) = {}", z.cd);
+    assert!((0.5..4.0).contains(&z.cd), "C_D({centre}) = {}", z.cd);
 }
 
 /// A closed triangle mesh of the box `half` (half-extents, body frame, m).
