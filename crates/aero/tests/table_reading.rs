@@ -128,12 +128,13 @@ fn interpolation_reproduces_every_node_exactly() {
     }
 }
 
-/// The issue-7 checks on the shipped `slingsim static` table of the CONEX box: C_N
-/// vanishes at 0° and 90° within its rms (the measured unsteadiness of the averaging
-/// window: a mean further from 0 than one rms would mean a biased average or a broken
-/// mirror symmetry of the grid), and the header records how the table was made. C_Y
-/// there is written as 0 (its measured −0.032 ± 0.028 and −0.024 ± 0.037 are above
-/// the reader's 0.02 and stay in the header): the test checks both facts.
+/// The issue-7 checks on the shipped `slingsim static` table of the CONEX box: C_N and
+/// C_Y vanish at 0° and 90° within their rms (the measured unsteadiness of the
+/// averaging window: a mean further from 0 than one rms would mean a biased average or
+/// a broken mirror symmetry of the grid), written as measured (the reader zeroes them
+/// because they are within the rms: 0° C_Y −0.0005 ± 0.0117, C_N −0.0004 ± 0.0009;
+/// 90° C_Y −0.0240 ± 0.0371, C_N +0.0029 ± 0.0127), and the header records how the
+/// table was made.
 #[test]
 fn lbm_table_odd_coefficients_vanish_at_0_and_90_within_their_rms() {
     let (rows, comments) = raw_rows("box-lbm.csv");
@@ -141,16 +142,14 @@ fn lbm_table_odd_coefficients_vanish_at_0_and_90_within_their_rms() {
         assert!(v[2].abs() <= v[5], "C_Y({}°) = {} ± {}", v[0], v[2], v[5]);
         assert!(v[3].abs() <= v[6], "C_N({}°) = {} ± {}", v[0], v[3], v[6]);
         assert!(v[4] > 0.0 && v[5] > 0.0 && v[6] > 0.0, "rms at {}°", v[0]);
+        assert!(v[2] != 0.0 && v[3] != 0.0, "written as measured at {}°", v[0]);
+    }
+    let t = shipped("box-lbm.csv");
+    for b in [0.0, 90.0] {
+        let c = t.coefficients_deg(b);
+        assert_eq!((c.cy, c.cn), (0.0, 0.0), "read as 0 at {b}°");
     }
     let head = comments.join("\n");
-    assert!(head.contains("Measured: C_Y(0) = ") && head.contains("C_Y(90) = "));
-    for v in rows.iter().filter(|v| v[0] == 0.0 || v[0] == 90.0) {
-        assert_eq!(
-            v[2], 0.0,
-            "C_Y({}°) is set to 0 by the mirror symmetry",
-            v[0]
-        );
-    }
     for part in [
         "slingsim static",
         "cells per L",
