@@ -142,7 +142,11 @@ fn lbm_table_odd_coefficients_vanish_at_0_and_90_within_their_rms() {
         assert!(v[2].abs() <= v[5], "C_Y({}°) = {} ± {}", v[0], v[2], v[5]);
         assert!(v[3].abs() <= v[6], "C_N({}°) = {} ± {}", v[0], v[3], v[6]);
         assert!(v[4] > 0.0 && v[5] > 0.0 && v[6] > 0.0, "rms at {}°", v[0]);
-        assert!(v[2] != 0.0 && v[3] != 0.0, "written as measured at {}°", v[0]);
+        assert!(
+            v[2] != 0.0 && v[3] != 0.0,
+            "written as measured at {}°",
+            v[0]
+        );
     }
     let t = shipped("box-lbm.csv");
     for b in [0.0, 90.0] {

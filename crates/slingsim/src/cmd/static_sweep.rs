@@ -20,6 +20,7 @@ mod stats;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
 
 use anyhow::{bail, Context};
 use dynamics::{from_euler_zyx, BodyState};
@@ -34,7 +35,7 @@ use super::run::parse_overrides;
 use super::sweep::parse_range;
 use crate::case::lbm_settings::{CollisionName, LbmSettings};
 use crate::case::{AeroSpec, Case, CaseSource};
-use crate::output::static_table;
+use crate::output::static_table::{self, StaticRow};
 
 /// Arguments of `static`.
 #[derive(Debug, clap::Args)]
@@ -517,8 +518,35 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     };
     let done = AtomicUsize::new(0);
     let started = std::time::Instant::now();
+    let with_pitch = args.pitch.is_some();
+    // Results as they go: static.csv is rewritten (atomically) after every attitude with
+    // the rows finished so far, so a run stopped early keeps them at full precision.
+    let finished_rows: Mutex<Vec<Option<Measured>>> = Mutex::new(vec![None; attitudes.len()]);
+    let write_partial = |a: &Attitude, m: &Measured| {
+        let mut held = finished_rows.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some(i) = attitudes.iter().position(|x| x == a) {
+            held[i] = Some(*m);
+        }
+        let rows: Vec<StaticRow> = attitudes
+            .iter()
+            .zip(held.iter())
+            .filter_map(|(a, m)| m.map(|m| (*a, m)))
+            .collect();
+        let mut partial = header.clone();
+        partial.push(format!(
+            "partial: {} of {} attitudes finished so far; the complete table replaces this file at the end",
+            rows.len(),
+            attitudes.len()
+        ));
+        if let Err(e) = static_table::write(&out.join("static.csv"), &partial, &rows, with_pitch) {
+            tracing::warn!("partial static.csv not written: {e}");
+        }
+    };
     let results = sweep_attitudes(&tunnel, &attitudes, &stop, &|k| bar.inc(k), &|a, r| {
         let k = done.fetch_add(1, Ordering::Relaxed) + 1;
+        if let Ok(m) = r {
+            write_partial(a, m);
+        }
         // The unused budget of an attitude that stopped early.
         if let Ok(m) = r {
             bar.inc(stop.max_steps.saturating_sub(m.steps));
@@ -543,7 +571,6 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
             ),
         }
     }
-    let with_pitch = args.pitch.is_some();
     let mut header = header;
     header.push(format!(
         "{} attitudes in {:.0} s wall on {} threads",
