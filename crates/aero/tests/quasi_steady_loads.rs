@@ -140,7 +140,7 @@ fn level_box_side_force_is_along_plus_y_world_and_yaw_moment_about_z() {
 }
 
 /// The shipped CONEX table (box-lbm.csv, `slingsim static`) has C_N > 0 at every node
-/// from 15° to 75° (+0.034 … +0.131, each ≥ 3 of its rms): through the model, a level
+/// from 15° to 75° (+0.017 … +0.131, each ≥ 3 of its rms): through the model, a level
 /// box yawed towards either side is turned further from narrow side forward and back
 /// towards broad side forward, which is why the CONEX cases transition (README).
 #[test]
