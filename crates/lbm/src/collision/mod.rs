@@ -124,10 +124,10 @@ pub(crate) fn cell_state<L: Lattice, V: Real>(
 /// Written as even = (½wρ)(3c·u)² + w·base and odd = (wρ)(3c·u): the factors in
 /// brackets depend only on the weight class, so every direction of a class shares
 /// them, and a pair costs one product, one FMA and one product after 3c·u, where the
-/// nested form took seven operations. (With the rounded constant 3w in place of w the
-/// Taylor–Green error at n = 64 grew by a fifth: keep the weights as they are.) The BGK and TRT fast paths are compute-bound on
+/// nested form took seven operations. The BGK and TRT fast paths are compute-bound on
 /// the reference machine (an in-cache grid ran no faster than a 1 GB one), so this is
-/// what their speed depends on.
+/// what their speed depends on. With the rounded constant 3w in place of w the
+/// Taylor–Green error at n = 64 grew by a fifth: keep the weights as they are.
 #[inline(always)]
 pub(crate) fn equilibrium_parts<L: Lattice, V: Real>(i: usize, s: &CellState<V>) -> (V, V) {
     let w = L::w32(i);

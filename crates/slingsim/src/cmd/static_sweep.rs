@@ -546,9 +546,7 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
         let k = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Ok(m) = r {
             write_partial(a, m);
-        }
-        // The unused budget of an attitude that stopped early.
-        if let Ok(m) = r {
+            // The unused budget of an attitude that stopped early.
             bar.inc(stop.max_steps.saturating_sub(m.steps));
         }
         bar.set_message(format!("{k}/{} attitudes", attitudes.len()));
