@@ -375,7 +375,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
     /// Density ρ and velocity u (lattice units, Guo half-force included) of a cell.
     pub fn macroscopic(&self, cell: [usize; 3]) -> Result<(f32, [f32; 3]), LbmError> {
         let g = self.shifted_populations(cell)?;
-        let (drho, j) = density_momentum::<L, f32>(&g);
+        let (drho, j) = density_momentum::<L, f32, _>(&g);
         let rho = 1.0 + drho;
         let h = self.force.unwrap_or([0.0; 3]);
         Ok((

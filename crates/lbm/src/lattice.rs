@@ -140,6 +140,7 @@ pub trait Lattice: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     const W: &'static [f64];
     /// One value per direction, e.g. the populations of a cell (`[T; Q]`).
     type Pops<T: Copy>: Copy
+        + crate::collision::Slots<T>
         + AsRef<[T]>
         + AsMut<[T]>
         + std::ops::Index<usize, Output = T>

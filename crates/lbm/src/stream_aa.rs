@@ -30,7 +30,7 @@
 //! near a body; the split changes no result bit (the vector and scalar collisions
 //! perform the same operations per lane, and cells are independent).
 
-use crate::collision::Collision;
+use crate::collision::{Collision, Slots};
 use crate::flags::{BoundaryHook, CellFlag};
 use crate::lattice::{opposite, Lattice};
 use crate::simd::{Real, Vector};
@@ -291,6 +291,27 @@ unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
     });
 }
 
+/// The slots of the W cells from `x` in the even update: f_i lies at (x, i), f*_i goes
+/// to (x, ī).
+struct EvenChunk<'a, L: Lattice, S> {
+    p: &'a L::Pops<*mut S>,
+    x: usize,
+}
+
+impl<L: Lattice, S: Storage, V: Real> Slots<V> for EvenChunk<'_, L, S> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> V {
+        // SAFETY: built only by `even_cells`, whose caller guarantees the W slots.
+        unsafe { V::load(self.p[i].add(self.x)) }
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, v: V) {
+        // SAFETY: as for `get`.
+        unsafe { v.store(self.p[opposite(i)].add(self.x)) }
+    }
+}
+
+/// W cells from x; `p[i] + x .. + W` must be valid for direction i.
 #[inline(always)]
 unsafe fn even_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
     p: &L::Pops<*mut S>,
@@ -298,14 +319,7 @@ unsafe fn even_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let mut f = L::splat(V::splat(0.0));
-    for_each_dir!(L::Q, i => {
-        f[i] = V::load(p[i].add(x));
-    });
-    col.collide::<L, V>(&mut f, force);
-    for_each_dir!(L::Q, i => {
-        f[i].store(p[opposite(i)].add(x));
-    });
+    col.collide_slots::<L, V, _>(&mut EvenChunk::<L, S> { p, x }, force);
 }
 
 /// Up to W cells from x0 with periodic wrap in x, as one vector; unused lanes repeat
@@ -405,6 +419,28 @@ unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     });
 }
 
+/// The slots of the W cells from `x` (1 ≤ x, x + W < nx: no wrap) in the odd update:
+/// f_i lies at (x − c_i, ī) in row `q[ī]`, f*_i goes to (x + c_i, i) in row `q[i]`.
+struct OddChunk<'a, L: Lattice, S> {
+    q: &'a L::Pops<*mut S>,
+    x: isize,
+}
+
+impl<L: Lattice, S: Storage, V: Real> Slots<V> for OddChunk<'_, L, S> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> V {
+        let cx = L::C[i][0] as isize;
+        // SAFETY: built only by `odd_cells`, whose caller guarantees the slots.
+        unsafe { V::load(self.q[opposite(i)].offset(self.x - cx)) }
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, v: V) {
+        let cx = L::C[i][0] as isize;
+        // SAFETY: as for `get`.
+        unsafe { v.store(self.q[i].offset(self.x + cx)) }
+    }
+}
+
 /// W cells from x (1 ≤ x, x + W < nx): no wrap.
 #[inline(always)]
 unsafe fn odd_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
@@ -413,16 +449,8 @@ unsafe fn odd_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let mut f = L::splat(V::splat(0.0));
-    for_each_dir!(L::Q, i => {
-        let cx = L::C[i][0] as isize;
-        f[i] = V::load(q[opposite(i)].offset(x as isize - cx));
-    });
-    col.collide::<L, V>(&mut f, force);
-    for_each_dir!(L::Q, i => {
-        let cx = L::C[i][0] as isize;
-        f[i].store(q[i].offset(x as isize + cx));
-    });
+    let x = x as isize;
+    col.collide_slots::<L, V, _>(&mut OddChunk::<L, S> { q, x }, force);
 }
 
 #[allow(clippy::too_many_arguments)]

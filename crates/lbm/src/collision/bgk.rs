@@ -1,6 +1,8 @@
 //! Single-relaxation-time (BGK) collision with optional Smagorinsky eddy viscosity.
 
-use super::{cell_state, check_tau, equilibrium_parts, guo_parts, Collision, Smagorinsky};
+use super::{
+    cell_state, check_tau, equilibrium_parts, guo_parts, CellState, Collision, Slots, Smagorinsky,
+};
 use crate::lattice::Lattice;
 use crate::simd::Real;
 use crate::unroll::for_each_dir;
@@ -53,64 +55,69 @@ impl Collision for Bgk {
 
     #[inline(always)]
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>) {
-        let s = cell_state::<L, V>(f, force);
-        let omega = match &self.smagorinsky {
-            None => {
-                // One pass: each pair relaxes as soon as its equilibrium is known;
-                // g + ω(g^eq − g) as one FMA after the (nearly exact) difference.
-                let omega = V::splat(self.omega);
-                for_each_dir!(L::Q, i => {
-                    if i == 0 {
-                        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
-                        f[0] = omega.mul_add(e0 - f[0], f[0]);
-                    } else if i % 2 == 1 {
-                        let (e, o) = equilibrium_parts::<L, V>(i, &s);
-                        let (a, b) = (f[i], f[i + 1]);
-                        f[i] = omega.mul_add((e + o) - a, a);
-                        f[i + 1] = omega.mul_add((e - o) - b, b);
-                    }
-                });
-                omega
-            }
+        self.collide_slots::<L, V, _>(f, force);
+    }
+
+    #[inline(always)]
+    fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
+        // Each branch computes its own state: with one computation before the match,
+        // the Smagorinsky branch's reads reused its loads, which then stayed live
+        // (spilled) on the plain path too.
+        let (s, omega) = match &self.smagorinsky {
+            None => (cell_state::<L, V, A>(f, force), V::splat(self.omega)),
             Some(m) => {
                 // The eddy viscosity needs the whole non-equilibrium stress first.
-                let zero = V::splat(0.0);
-                let mut eq_e = L::splat(zero);
-                let mut eq_o = L::splat(zero);
-                let mut neq = L::splat(zero);
+                let s = cell_state::<L, V, A>(f, force);
+                let mut neq = L::splat(V::splat(0.0));
                 for_each_dir!(L::Q, i => {
                     if i % 2 == 1 {
-                        let (e, o) = equilibrium_parts::<L, V>(i, &s);
-                        eq_e[i] = e;
-                        eq_o[i] = o;
-                        neq[i] = V::splat(0.5) * (f[i] + f[i + 1]) - e;
+                        let (e, _) = equilibrium_parts::<L, V>(i, &s);
+                        neq[i] = V::splat(0.5) * (f.get(i) + f.get(i + 1)) - e;
                     }
                 });
-                let omega = V::splat(1.0) / m.tau::<L, V>(self.tau, &neq, s.rho);
-                for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
-                        let (a, b) = (f[i], f[i + 1]);
-                        f[i] = a + omega * ((eq_e[i] + eq_o[i]) - a);
-                        f[i + 1] = b + omega * ((eq_e[i] - eq_o[i]) - b);
-                    }
-                });
-                let (e0, _) = equilibrium_parts::<L, V>(0, &s);
-                f[0] = f[0] + omega * (e0 - f[0]);
-                omega
+                (s, V::splat(1.0) / m.tau::<L, V>(self.tau, &neq, s.rho))
             }
         };
-        if let Some(fb) = force {
-            let k = V::splat(1.0) - V::splat(0.5) * omega;
-            for_each_dir!(L::Q, i => {
-                if i == 0 {
-                    let (se, _) = guo_parts::<L, V>(0, &s, fb);
-                    f[0] = f[0] + k * se;
-                } else if i % 2 == 1 {
-                    let (se, so) = guo_parts::<L, V>(i, &s, fb);
-                    f[i] = f[i] + k * (se + so);
-                    f[i + 1] = f[i + 1] + k * (se - so);
-                }
-            });
+        // Without a force the source terms are not even compiled into the chunk.
+        match force {
+            None => relax::<L, V, A, false>(f, &s, omega, [0.0; 3]),
+            Some(fb) => relax::<L, V, A, true>(f, &s, omega, fb),
         }
     }
+}
+
+/// g + ω(g^eq − g) as one FMA after the (nearly exact) difference, then Guo's source
+/// with (1 − ω/2); pair by pair, each pair read just before it is written.
+#[inline(always)]
+fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
+    f: &mut A,
+    s: &CellState<V>,
+    omega: V,
+    fb: [f32; 3],
+) {
+    let k = V::splat(1.0) - V::splat(0.5) * omega;
+    for_each_dir!(L::Q, i => {
+        if i == 0 {
+            let (e0, _) = equilibrium_parts::<L, V>(0, s);
+            let a = f.get(0);
+            let mut a1 = omega.mul_add(e0 - a, a);
+            if FORCED {
+                let (se, _) = guo_parts::<L, V>(0, s, fb);
+                a1 = a1 + k * se;
+            }
+            f.put(0, a1);
+        } else if i % 2 == 1 {
+            let (e, o) = equilibrium_parts::<L, V>(i, s);
+            let (a, b) = (f.get(i), f.get(i + 1));
+            let mut a1 = omega.mul_add((e + o) - a, a);
+            let mut b1 = omega.mul_add((e - o) - b, b);
+            if FORCED {
+                let (se, so) = guo_parts::<L, V>(i, s, fb);
+                a1 = a1 + k * (se + so);
+                b1 = b1 + k * (se - so);
+            }
+            f.put(i, a1);
+            f.put(i + 1, b1);
+        }
+    });
 }

@@ -33,10 +33,51 @@ pub trait Collision: Sync {
     /// Replaces the pre-collision populations `f` of one cell (`V = f32`) or of a
     /// chunk (`V = Vector`, 8 or 16 lanes) by the post-collision ones.
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>);
+    /// The same update on populations that stay where they lie ([`Slots`]); the fast
+    /// kernel calls this one. The default copies them into an array for `collide`;
+    /// BGK and TRT implement it directly (and `collide` through it), reading each
+    /// direction twice instead of holding all Q.
+    #[inline(always)]
+    fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, a: &mut A, force: Option<[f32; 3]>) {
+        let mut f = L::splat(V::splat(0.0));
+        for_each_dir!(L::Q, i => {
+            f[i] = a.get(i);
+        });
+        self.collide::<L, V>(&mut f, force);
+        for_each_dir!(L::Q, i => {
+            a.put(i, f[i]);
+        });
+    }
     /// Whether the operator is defined on lattice `L`; an error says which lattice to
     /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
     fn check_lattice<L: Lattice>(&self) -> Result<(), crate::LbmError> {
         Ok(())
+    }
+}
+
+/// The populations of one cell or chunk where an operator reads and writes them: an
+/// array (`L::Pops<V>`), or in the fast kernel the AA slots themselves. Reading a
+/// slot twice (moments first, then the relaxation) costs an L1 load; holding all 19
+/// or 27 vectors through the collision spilled about half of them to the stack and
+/// back in every chunk, and with one store port those spills bounded the BGK kernel.
+pub trait Slots<V> {
+    /// Pre-collision population of direction `i`.
+    fn get(&self, i: usize) -> V;
+    /// Writes the post-collision population of direction `i`. It may overwrite what
+    /// `get(opposite(i))` reads (both AA updates swap the slots of each pair), so an
+    /// operator reads both members of a pair before writing either, and makes every
+    /// read it needs for the moments before its first write.
+    fn put(&mut self, i: usize, v: V);
+}
+
+impl<V: Copy, const N: usize> Slots<V> for [V; N] {
+    #[inline(always)]
+    fn get(&self, i: usize) -> V {
+        self[i]
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, v: V) {
+        self[i] = v;
     }
 }
 
@@ -57,23 +98,44 @@ pub(crate) fn dot_c<V: Real>(c: [i32; 3], v: [V; 3]) -> V {
 
 /// Density deviation ρ − 1 = Σ g_i and momentum Σ g_i c_i of shifted populations
 /// (the shifts sum to 1 and carry no momentum).
+///
+/// Summed from the pair sums g_i + g_ī and differences g_i − g_ī into several
+/// independent partial sums: a left-to-right sum made the 18 dependent additions of ρ
+/// the longest latency chain of a BGK chunk, and pairs need fewer operations (39
+/// against 48 for D3Q19). Partial sums are plain variables chosen by constant
+/// conditions; arrays indexed by counters stayed arrays on the stack and halved the
+/// speed. The order is fixed, so scalar and vector kernels still agree bit for bit.
 #[inline(always)]
-pub fn density_momentum<L: Lattice, V: Real>(f: &L::Pops<V>) -> (V, [V; 3]) {
+pub fn density_momentum<L: Lattice, V: Real, A: Slots<V>>(f: &A) -> (V, [V; 3]) {
     let z = V::splat(-0.0);
-    let mut d = z;
-    let mut j = [z; 3];
+    let (mut r0, mut r1, mut r2, mut r3) = (f.get(0), z, z, z);
+    let mut pos = [z; 3];
+    let mut neg = [z; 3];
     for_each_dir!(L::Q, i => {
-        d = d + f[i];
-        for a in 0..3 {
-            let c = L::C[i][a];
-            if c == 1 {
-                j[a] = j[a] + f[i];
-            } else if c == -1 {
-                j[a] = j[a] - f[i];
+        if i % 2 == 1 {
+            let (a, b) = (f.get(i), f.get(i + 1));
+            let s = a + b;
+            match (i / 2) % 4 {
+                0 => r1 = r1 + s,
+                1 => r2 = r2 + s,
+                2 => r3 = r3 + s,
+                _ => r0 = r0 + s,
+            }
+            let d = a - b;
+            for a in 0..3 {
+                let c = L::C[i][a];
+                if c == 1 {
+                    pos[a] = pos[a] + d;
+                } else if c == -1 {
+                    neg[a] = neg[a] + d;
+                }
             }
         }
     });
-    (d, j)
+    (
+        (r0 + r1) + (r2 + r3),
+        std::array::from_fn(|a| pos[a] - neg[a]),
+    )
 }
 
 /// The macroscopic state every operator starts from.
@@ -90,11 +152,11 @@ pub(crate) struct CellState<V> {
 }
 
 #[inline(always)]
-pub(crate) fn cell_state<L: Lattice, V: Real>(
-    f: &L::Pops<V>,
+pub(crate) fn cell_state<L: Lattice, V: Real, A: Slots<V>>(
+    f: &A,
     force: Option<[f32; 3]>,
 ) -> CellState<V> {
-    let (drho, mut j) = density_momentum::<L, V>(f);
+    let (drho, mut j) = density_momentum::<L, V, A>(f);
     let rho = V::splat(1.0) + drho;
     let inv = V::splat(1.0) / rho;
     if let Some(fb) = force {

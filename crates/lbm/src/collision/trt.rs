@@ -3,7 +3,9 @@
 //! parameter Λ = (1/ω⁺ − ½)(1/ω⁻ − ½). Λ = 3/16 puts the halfway bounce-back wall
 //! exactly mid-link for Poiseuille flow, independent of the viscosity.
 
-use super::{cell_state, check_tau, equilibrium_parts, guo_parts, Collision, Smagorinsky};
+use super::{
+    cell_state, check_tau, equilibrium_parts, guo_parts, CellState, Collision, Slots, Smagorinsky,
+};
 use crate::lattice::Lattice;
 use crate::simd::Real;
 use crate::unroll::for_each_dir;
@@ -71,72 +73,82 @@ impl Collision for Trt {
 
     #[inline(always)]
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>) {
-        let s = cell_state::<L, V>(f, force);
-        let half = V::splat(0.5);
-        let (wp, wm) = match &self.smagorinsky {
-            None => {
-                // One pass: each pair relaxes as soon as its equilibrium is known, so
-                // no Q-long temporaries live on the stack. The non-equilibrium parts
-                // are one FMA each (½ s exact), the updates two FMAs each.
-                let (wp, wm) = (V::splat(self.omega_plus), V::splat(self.omega_minus));
-                let (nwp, nwm) = (V::splat(-self.omega_plus), V::splat(-self.omega_minus));
-                for_each_dir!(L::Q, i => {
-                    if i == 0 {
-                        let (e0, _) = equilibrium_parts::<L, V>(0, &s);
-                        f[0] = nwp.mul_add(f[0] - e0, f[0]);
-                    } else if i % 2 == 1 {
-                        let (e, o) = equilibrium_parts::<L, V>(i, &s);
-                        let (a, b) = (f[i], f[i + 1]);
-                        let np = half.mul_add(a + b, -e);
-                        let nm = half.mul_add(a - b, -o);
-                        f[i] = nwp.mul_add(np, nwm.mul_add(nm, a));
-                        f[i + 1] = nwp.mul_add(np, wm.mul_add(nm, b));
-                    }
-                });
-                (wp, wm)
-            }
+        self.collide_slots::<L, V, _>(f, force);
+    }
+
+    #[inline(always)]
+    fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
+        // Each branch computes its own state (see `Bgk::collide_slots`).
+        let (s, wp, wm) = match &self.smagorinsky {
+            None => (
+                cell_state::<L, V, A>(f, force),
+                V::splat(self.omega_plus),
+                V::splat(self.omega_minus),
+            ),
             Some(m) => {
                 // The eddy viscosity needs the whole non-equilibrium stress first.
-                let zero = V::splat(0.0);
-                let mut np = L::splat(zero);
-                let mut nm = L::splat(zero);
+                let s = cell_state::<L, V, A>(f, force);
+                let half = V::splat(0.5);
+                let mut np = L::splat(V::splat(0.0));
                 for_each_dir!(L::Q, i => {
                     if i % 2 == 1 {
-                        let (e, o) = equilibrium_parts::<L, V>(i, &s);
-                        np[i] = half * (f[i] + f[i + 1]) - e;
-                        nm[i] = half * (f[i] - f[i + 1]) - o;
+                        let (e, _) = equilibrium_parts::<L, V>(i, &s);
+                        np[i] = half.mul_add(f.get(i) + f.get(i + 1), -e);
                     }
                 });
                 let tp = m.tau::<L, V>(self.tau_plus, &np, s.rho);
                 let tm = V::splat(self.magic) / (tp - half) + half;
-                let (wp, wm) = (V::splat(1.0) / tp, V::splat(1.0) / tm);
-                for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
-                        let d = wp * np[i];
-                        let a = wm * nm[i];
-                        f[i] = f[i] - d - a;
-                        f[i + 1] = f[i + 1] - d + a;
-                    }
-                });
-                let (e0, _) = equilibrium_parts::<L, V>(0, &s);
-                f[0] = f[0] - wp * (f[0] - e0);
-                (wp, wm)
+                (s, V::splat(1.0) / tp, V::splat(1.0) / tm)
             }
         };
-        if let Some(fb) = force {
-            let kp = V::splat(1.0) - half * wp;
-            let km = V::splat(1.0) - half * wm;
-            for_each_dir!(L::Q, i => {
-                if i == 0 {
-                    let (se, _) = guo_parts::<L, V>(0, &s, fb);
-                    f[0] = f[0] + kp * se;
-                } else if i % 2 == 1 {
-                    let (se, so) = guo_parts::<L, V>(i, &s, fb);
-                    let (e, o) = (kp * se, km * so);
-                    f[i] = f[i] + e + o;
-                    f[i + 1] = f[i + 1] + e - o;
-                }
-            });
+        // Without a force the source terms are not even compiled into the chunk.
+        match force {
+            None => relax::<L, V, A, false>(f, &s, wp, wm, [0.0; 3]),
+            Some(fb) => relax::<L, V, A, true>(f, &s, wp, wm, fb),
         }
     }
+}
+
+/// Pair by pair, each pair read just before it is written: the non-equilibrium
+/// parts are one FMA each (½ s exact), the updates two FMAs each, then Guo's source
+/// with (1 − ω±/2).
+#[inline(always)]
+fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
+    f: &mut A,
+    s: &CellState<V>,
+    wp: V,
+    wm: V,
+    fb: [f32; 3],
+) {
+    let half = V::splat(0.5);
+    let (nwp, nwm) = (-wp, -wm);
+    let kp = V::splat(1.0) - half * wp;
+    let km = V::splat(1.0) - half * wm;
+    for_each_dir!(L::Q, i => {
+        if i == 0 {
+            let (e0, _) = equilibrium_parts::<L, V>(0, s);
+            let a = f.get(0);
+            let mut a1 = nwp.mul_add(a - e0, a);
+            if FORCED {
+                let (se, _) = guo_parts::<L, V>(0, s, fb);
+                a1 = a1 + kp * se;
+            }
+            f.put(0, a1);
+        } else if i % 2 == 1 {
+            let (e, o) = equilibrium_parts::<L, V>(i, s);
+            let (a, b) = (f.get(i), f.get(i + 1));
+            let np = half.mul_add(a + b, -e);
+            let nm = half.mul_add(a - b, -o);
+            let mut a1 = nwp.mul_add(np, nwm.mul_add(nm, a));
+            let mut b1 = nwp.mul_add(np, wm.mul_add(nm, b));
+            if FORCED {
+                let (se, so) = guo_parts::<L, V>(i, s, fb);
+                let (e, o) = (kp * se, km * so);
+                a1 = a1 + e + o;
+                b1 = b1 + e - o;
+            }
+            f.put(i, a1);
+            f.put(i + 1, b1);
+        }
+    });
 }
