@@ -29,7 +29,7 @@
 // the transform's index algebra, and they unroll completely.
 #![allow(clippy::needless_range_loop)]
 
-use super::Collision;
+use super::{Collision, Slots};
 use crate::lattice::{Lattice, D3Q27_C, D3Q27_W};
 use crate::simd::Real;
 
@@ -429,6 +429,28 @@ impl Collision for Cumulant {
             f[q] = g[q];
         }
     }
+
+    #[inline(always)]
+    fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, a: &mut A, force: Option<[f32; 3]>) {
+        if L::Q != 27 {
+            for i in 0..L::Q {
+                a.put(i, V::splat(f32::NAN));
+            }
+            return;
+        }
+        let mut g = [V::splat(0.0); 27];
+        for q in 0..27 {
+            g[q] = a.get(q);
+        }
+        let fv = match force {
+            Some(fb) => fb.map(V::splat),
+            None => [V::splat(0.0); 3],
+        };
+        collide_inlined(&mut g, &self.rates.splat::<V>(), fv);
+        for q in 0..27 {
+            a.put(q, g[q]);
+        }
+    }
 }
 
 /// Position of each D3Q27 direction in the 3×3×3 cube used by the transform:
@@ -458,11 +480,13 @@ fn fwd_from_sums<T: Real>(a: &mut [T; 27], i: [usize; 3], s: [T; 3], u: T, k: Op
         Some(k) => s[0] + k,
         None => s[0],
     };
-    let t = u * s0k;
-    let k1 = s[1] - t;
+    // Fused: about a sixth of the collision's operations are these transforms, and
+    // on one store port its spills, not its arithmetic, set the pace; fewer
+    // operations shorten both.
+    let k1 = (-u).mul_add(s0k, s[1]);
     a[i[0]] = s[0];
     a[i[1]] = k1;
-    a[i[2]] = s[2] - u * (s[1] + k1);
+    a[i[2]] = (-u).mul_add(s[1] + k1, s[2]);
 }
 
 #[inline(always)]
@@ -486,8 +510,8 @@ fn bwd<T: Real>(a: &mut [T; 27], i: [usize; 3], u: T, k: Option<T>) {
         Some(k) => k0 + k,
         None => k0,
     };
-    let m1 = k1 + u * s;
-    let m2 = k2 + u * (m1 + k1);
+    let m1 = u.mul_add(s, k1);
+    let m2 = u.mul_add(m1 + k1, k2);
     let half = T::lit(0.5);
     let h2 = half * m2;
     let h1 = half * m1;
@@ -518,6 +542,14 @@ pub fn collide_cumulant_shifted_with<T: Real>(
     r: &CumulantRates<T>,
     force: [T; 3],
 ) {
+    collide_inlined(g, r, force);
+}
+
+/// The body of [`collide_cumulant_shifted_with`], inlined only into the fast kernel's
+/// inner chunks, where the call's array traffic (27 stores and loads each way) and
+/// the register allocation cut at the call cost about a tenth of the chunk.
+#[inline(always)]
+fn collide_inlined<T: Real>(g: &mut [T; 27], r: &CumulantRates<T>, force: [T; 3]) {
     match (r.higher_relaxed, r.limited) {
         (true, false) => collide_core::<T, true, false>(g, r, force),
         (true, true) => collide_core::<T, true, true>(g, r, force),
