@@ -42,29 +42,57 @@ pub struct BenchRun {
 /// The bench.json document.
 #[derive(Clone, Debug, Serialize, PartialEq)]
 pub struct BenchReport {
-    /// in-place (read-modify-write) memory bandwidth of this machine, GB/s (1e9 B/s)
+    /// in-place (read-modify-write) memory bandwidth of this machine, GB/s (1e9 B/s):
+    /// the best of `bandwidth_samples_gbs`
     pub bandwidth_gbs: f64,
+    /// every probe of the run, in order: one before each kernel and one after the last
+    pub bandwidth_samples_gbs: Vec<f64>,
     /// rayon worker threads used
     pub threads: usize,
     /// one entry per kernel measured
     pub runs: Vec<BenchRun>,
 }
 
-/// Best-of-`passes` bandwidth of `a[i] = a[i]·s + t` over `len` floats, GB/s.
-fn in_place_bandwidth(len: usize, passes: usize) -> f64 {
-    let mut a = crate::memory::filled_vec(len, 1.0f32);
-    let mut best = f64::INFINITY;
-    for _ in 0..passes {
-        let t0 = Instant::now();
-        a.par_chunks_mut(1 << 16).for_each(|c| {
-            for v in c.iter_mut() {
-                *v = *v * 0.999_9 + 1e-4;
-            }
-        });
-        best = best.min(t0.elapsed().as_secs_f64());
+/// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one array kept for the whole
+/// bench. It is sampled before every kernel and once after the last, and the report
+/// takes the best sample: on a shared host one probe read 20.8 GB/s where others in
+/// the same hour read 33–39, which made kernels look faster than the memory. The
+/// best sample makes every fraction of the roofline a lower bound.
+struct Probe {
+    a: Vec<f32>,
+    passes: usize,
+    samples: Vec<f64>,
+}
+
+impl Probe {
+    fn new(len: usize, passes: usize) -> Self {
+        Probe {
+            a: crate::memory::filled_vec(len, 1.0f32),
+            passes,
+            samples: Vec::new(),
+        }
     }
-    std::hint::black_box(&a);
-    (2 * 4 * len) as f64 / best / 1e9
+
+    /// Best-of-`passes` bandwidth in GB/s, recorded.
+    fn sample(&mut self) {
+        let mut best = f64::INFINITY;
+        for _ in 0..self.passes {
+            let t0 = Instant::now();
+            self.a.par_chunks_mut(1 << 16).for_each(|c| {
+                for v in c.iter_mut() {
+                    *v = *v * 0.999_9 + 1e-4;
+                }
+            });
+            best = best.min(t0.elapsed().as_secs_f64());
+        }
+        std::hint::black_box(&self.a);
+        self.samples
+            .push((2 * 4 * self.a.len()) as f64 / best / 1e9);
+    }
+
+    fn best(&self) -> f64 {
+        self.samples.iter().copied().fold(0.0, f64::max)
+    }
 }
 
 fn measure<L: Lattice, S: Storage, C: Collision>(
@@ -72,8 +100,10 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     col: &C,
     label: &str,
     min_seconds: f64,
-    bandwidth: f64,
+    min_bursts: usize,
+    probe: &mut Probe,
 ) -> Result<BenchRun, LbmError> {
+    probe.sample();
     let mut g = Grid::<L, S>::new([n, n, n])?;
     for z in 0..n {
         for y in 0..n {
@@ -89,10 +119,13 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     }
     // Other processes share the cores: time bursts of two steps (one AA pair) and
     // keep the fastest, the one least disturbed; the bandwidth probe does the same.
+    // A floor on the number of bursts as well as on the time gives the slow kernels
+    // as many chances as the fast: with 2 s alone the cumulant at 256³ got 3 bursts
+    // and BGK 10, and its best came out between 35 and 58 MLUPS from run to run.
     let mut best = f64::INFINITY;
     let mut bursts = 0;
     let t0 = Instant::now();
-    while bursts < 3 || t0.elapsed().as_secs_f64() < min_seconds {
+    while bursts < min_bursts || t0.elapsed().as_secs_f64() < min_seconds {
         let tb = Instant::now();
         g.step(col);
         g.step(col);
@@ -109,7 +142,8 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
         cells: g.cells(),
         mlups,
         bytes_per_update: bpu,
-        fraction_of_roofline: mlups * 1e6 * bpu as f64 / (bandwidth * 1e9),
+        // Set from the best probe once every kernel has run.
+        fraction_of_roofline: f64::NAN,
     })
 }
 
@@ -129,8 +163,8 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     // The probe array is as large as the biggest population set (D3Q27 FP32) so both
     // see the same memory level.
     let probe_len = (27 * n * n * n).max(1 << 22);
-    let bandwidth = in_place_bandwidth(probe_len, if opts.quick { 5 } else { 10 });
-    let secs = if opts.quick { 0.3 } else { 2.0 };
+    let mut probe = Probe::new(probe_len, if opts.quick { 5 } else { 10 });
+    let (secs, bursts) = if opts.quick { (0.3, 3) } else { (2.0, 10) };
     let bgk = Bgk::new(0.56)?;
     let trt = Trt::from_viscosity(0.02)?;
     let les = Trt::from_viscosity(1e-4)?.with_smagorinsky(0.16)?;
@@ -143,20 +177,26 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
         }
     })?;
     let mut runs = vec![
-        measure::<D3Q19, f32, _>(n, &bgk, "bgk", secs, bandwidth)?,
-        measure::<D3Q19, f32, _>(n, &trt, "trt", secs, bandwidth)?,
-        measure::<D3Q19, f32, _>(n, &les, "trt+smagorinsky", secs, bandwidth)?,
-        measure::<D3Q19, F16s, _>(n, &bgk, "bgk", secs, bandwidth)?,
-        measure::<D3Q19, F16s, _>(n, &trt, "trt", secs, bandwidth)?,
-        measure::<D3Q27, f32, _>(n, &bgk, "bgk", secs, bandwidth)?,
-        measure::<D3Q27, f32, _>(n, &trt, "trt", secs, bandwidth)?,
-        measure::<D3Q27, f32, _>(n, &cumulant, "cumulant", secs, bandwidth)?,
-        measure::<D3Q27, F16s, _>(n, &bgk, "bgk", secs, bandwidth)?,
-        measure::<D3Q27, F16s, _>(n, &trt, "trt", secs, bandwidth)?,
+        measure::<D3Q19, f32, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
+        measure::<D3Q19, f32, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
+        measure::<D3Q19, f32, _>(n, &les, "trt+smagorinsky", secs, bursts, &mut probe)?,
+        measure::<D3Q19, F16s, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
+        measure::<D3Q19, F16s, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
+        measure::<D3Q27, f32, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
+        measure::<D3Q27, f32, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
+        measure::<D3Q27, f32, _>(n, &cumulant, "cumulant", secs, bursts, &mut probe)?,
+        measure::<D3Q27, F16s, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
+        measure::<D3Q27, F16s, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
     ];
+    probe.sample();
+    let bandwidth = probe.best();
+    for r in &mut runs {
+        r.fraction_of_roofline = r.mlups * 1e6 * r.bytes_per_update as f64 / (bandwidth * 1e9);
+    }
     runs.shrink_to_fit();
     Ok(BenchReport {
         bandwidth_gbs: bandwidth,
+        bandwidth_samples_gbs: probe.samples,
         threads: rayon::current_num_threads(),
         runs,
     })
