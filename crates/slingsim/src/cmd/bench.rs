@@ -35,9 +35,17 @@ pub fn run(args: &BenchArgs) -> Result<()> {
     })
     .context("flow-solver benchmark")?;
 
+    let low = report
+        .bandwidth_samples_gbs
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
     println!(
-        "in-place update bandwidth {:.1} GB/s, {} threads",
-        report.bandwidth_gbs, report.threads
+        "in-place update bandwidth {:.1} GB/s (best of {} probes, lowest {:.1}), {} threads",
+        report.bandwidth_gbs,
+        report.bandwidth_samples_gbs.len(),
+        low,
+        report.threads
     );
     println!(
         "{:<6} {:<22} {:<5} {:>10} {:>8} {:>6} {:>9}",
