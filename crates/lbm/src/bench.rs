@@ -121,7 +121,10 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     // keep the fastest, the one least disturbed; the bandwidth probe does the same.
     // A floor on the number of bursts as well as on the time gives the slow kernels
     // as many chances as the fast: with 2 s alone the cumulant at 256³ got 3 bursts
-    // and BGK 10, and its best came out between 35 and 58 MLUPS from run to run.
+    // and BGK 10, and its best came out between 35 and 58 MLUPS from run to run. The
+    // probe it is compared with takes the best of 110 passes; 24 bursts or more keep
+    // the two samplings comparable (D3Q19 BGK at 256³: best of 10 bursts 170–177
+    // MLUPS, of 35 bursts 208, same build, same minutes).
     let mut best = f64::INFINITY;
     let mut bursts = 0;
     let t0 = Instant::now();
@@ -164,7 +167,7 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     // see the same memory level.
     let probe_len = (27 * n * n * n).max(1 << 22);
     let mut probe = Probe::new(probe_len, if opts.quick { 5 } else { 10 });
-    let (secs, bursts) = if opts.quick { (0.3, 3) } else { (2.0, 10) };
+    let (secs, bursts) = if opts.quick { (0.3, 3) } else { (4.0, 24) };
     let bgk = Bgk::new(0.56)?;
     let trt = Trt::from_viscosity(0.02)?;
     let les = Trt::from_viscosity(1e-4)?.with_smagorinsky(0.16)?;

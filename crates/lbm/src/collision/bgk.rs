@@ -60,6 +60,18 @@ impl Collision for Bgk {
 
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
+        // A literal `None` in one arm folds every force test of the chunk away; tested
+        // inside, they split the chunk into blocks the scheduler could not cross.
+        match force {
+            None => self.collide_known::<L, V, A>(f, None),
+            Some(fb) => self.collide_known::<L, V, A>(f, Some(fb)),
+        }
+    }
+}
+
+impl Bgk {
+    #[inline(always)]
+    fn collide_known<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
         // Each branch computes its own state: with one computation before the match,
         // the Smagorinsky branch's reads reused its loads, which then stayed live
         // (spilled) on the plain path too.

@@ -78,6 +78,18 @@ impl Collision for Trt {
 
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
+        // A literal `None` in one arm folds every force test of the chunk away; tested
+        // inside, they split the chunk into blocks the scheduler could not cross.
+        match force {
+            None => self.collide_known::<L, V, A>(f, None),
+            Some(fb) => self.collide_known::<L, V, A>(f, Some(fb)),
+        }
+    }
+}
+
+impl Trt {
+    #[inline(always)]
+    fn collide_known<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
         // Each branch computes its own state (see `Bgk::collide_slots`).
         let (s, wp, wm) = match &self.smagorinsky {
             None => (
