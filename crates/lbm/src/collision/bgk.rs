@@ -87,7 +87,7 @@ impl Bgk {
                         neq[i] = V::splat(0.5) * (f.get(i) + f.get(i + 1)) - e;
                     }
                 });
-                (s, V::splat(1.0) / m.tau::<L, V>(self.tau, &neq, s.rho))
+                (s, V::splat(1.0) / m.tau::<L, V>(self.tau, &neq, s.inv_rho))
             }
         };
         // Without a force the source terms are not even compiled into the chunk.

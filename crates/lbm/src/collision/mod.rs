@@ -149,6 +149,8 @@ pub(crate) struct CellState<V> {
     pub base: V,
     /// 3u, so that 3(c·u) needs no product per direction
     pub u3: [V; 3],
+    /// 1/ρ, for the operators that need it again (a division costs several products)
+    pub inv_rho: V,
 }
 
 #[inline(always)]
@@ -176,6 +178,7 @@ pub(crate) fn cell_state<L: Lattice, V: Real, A: Slots<V>>(
         uf,
         base: drho - rho * usq15,
         u3: u.map(|a| V::splat(3.0) * a),
+        inv_rho: inv,
     }
 }
 

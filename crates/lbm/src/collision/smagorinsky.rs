@@ -41,9 +41,14 @@ impl Smagorinsky {
 
     /// Total relaxation time τ₀ + τ_t for molecular τ₀ given the even
     /// non-equilibrium parts `neq_even[i]` = ½(g_i + g_ī) − f^eq,even_i of every
-    /// direction pair (only odd `i` are read) and the density `rho`.
+    /// direction pair (only odd `i` are read) and the inverse density `inv_rho`.
     #[inline(always)]
-    pub(crate) fn tau<L: Lattice, V: Real>(&self, tau0: f32, neq_even: &L::Pops<V>, rho: V) -> V {
+    pub(crate) fn tau<L: Lattice, V: Real>(
+        &self,
+        tau0: f32,
+        neq_even: &L::Pops<V>,
+        inv_rho: V,
+    ) -> V {
         // Π_ab = Σ_i c_ia c_ib (f_i − f_i^eq); a pair contributes 2 c_a c_b neq⁺.
         let z = V::splat(-0.0);
         let mut p = [z; 6]; // xx yy zz xy xz yz
@@ -70,6 +75,6 @@ impl Smagorinsky {
         // The pair sums above count each pair once: |Π| = 2·√q2.
         let pi = two * q2.sqrt();
         let t0 = V::splat(tau0);
-        V::splat(0.5) * (t0 + (t0 * t0 + V::splat(self.k) * pi / rho).sqrt())
+        V::splat(0.5) * (t0 + (t0 * t0 + V::splat(self.k) * pi * inv_rho).sqrt())
     }
 }

@@ -108,9 +108,16 @@ impl Trt {
                         np[i] = half.mul_add(f.get(i) + f.get(i + 1), -e);
                     }
                 });
-                let tp = m.tau::<L, V>(self.tau_plus, &np, s.rho);
-                let tm = V::splat(self.magic) / (tp - half) + half;
-                (s, V::splat(1.0) / tp, V::splat(1.0) / tm)
+                let tp = m.tau::<L, V>(self.tau_plus, &np, s.inv_rho);
+                // ω⁻ = 1/(Λ/(τ⁺ − ½) + ½) = (τ⁺ − ½)/(Λ + ½(τ⁺ − ½)): one division,
+                // not two (with the 1/ρ reused in `tau`, the LES chunk went from
+                // four divisions to two).
+                let d = tp - half;
+                (
+                    s,
+                    V::splat(1.0) / tp,
+                    d / half.mul_add(d, V::splat(self.magic)),
+                )
             }
         };
         // Without a force the source terms are not even compiled into the chunk.
