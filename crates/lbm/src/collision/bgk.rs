@@ -1,7 +1,8 @@
 //! Single-relaxation-time (BGK) collision with optional Smagorinsky eddy viscosity.
 
 use super::{
-    cell_state, check_tau, equilibrium_parts, guo_parts, CellState, Collision, Slots, Smagorinsky,
+    cell_state, check_tau, equilibrium_parts, guo_parts, with_known_force, CellState, Collision,
+    Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -60,12 +61,7 @@ impl Collision for Bgk {
 
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        // A literal `None` in one arm folds every force test of the chunk away; tested
-        // inside, they split the chunk into blocks the scheduler could not cross.
-        match force {
-            None => self.collide_known::<L, V, A>(f, None),
-            Some(fb) => self.collide_known::<L, V, A>(f, Some(fb)),
-        }
+        with_known_force(force, |force| self.collide_known::<L, V, A>(f, force));
     }
 }
 

@@ -138,6 +138,20 @@ pub fn density_momentum<L: Lattice, V: Real, A: Slots<V>>(f: &A) -> (V, [V; 3]) 
     )
 }
 
+/// Runs `run` with `force`, the `None` case as a literal: inlined, every force test in
+/// it folds away. Tested inside a chunk, they split it into blocks the scheduler
+/// could not cross (D3Q19 BGK: 46.9 → 43.8 executed instructions per cell).
+#[inline(always)]
+pub(crate) fn with_known_force<R>(
+    force: Option<[f32; 3]>,
+    run: impl FnOnce(Option<[f32; 3]>) -> R,
+) -> R {
+    match force {
+        None => run(None),
+        Some(fb) => run(Some(fb)),
+    }
+}
+
 /// The macroscopic state every operator starts from.
 #[derive(Clone, Copy)]
 pub(crate) struct CellState<V> {
