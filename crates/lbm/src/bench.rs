@@ -53,13 +53,15 @@ pub struct BenchReport {
     pub runs: Vec<BenchRun>,
 }
 
-/// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one array kept for the whole
-/// bench. It is sampled before every kernel and once after the last, and the report
-/// takes the best sample: on a shared host one probe read 20.8 GB/s where others in
-/// the same hour read 33–39, which made kernels look faster than the memory. The
-/// best sample makes every fraction of the roofline a lower bound.
+/// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one large array. It is
+/// sampled before every kernel and once after the last, and the report takes the best
+/// sample: on a shared host one probe read 20.8 GB/s where others in the same hour
+/// read 33–39, which made kernels look faster than the memory. The best sample makes
+/// every fraction of the roofline a lower bound. Each sample allocates its array and
+/// frees it before the kernel's grid exists, so the bench needs no more memory than
+/// its largest grid (about 1 s of page clearing per sample at 256³).
 struct Probe {
-    a: Vec<f32>,
+    len: usize,
     passes: usize,
     samples: Vec<f64>,
 }
@@ -67,7 +69,7 @@ struct Probe {
 impl Probe {
     fn new(len: usize, passes: usize) -> Self {
         Probe {
-            a: crate::memory::filled_vec(len, 1.0f32),
+            len,
             passes,
             samples: Vec::new(),
         }
@@ -75,19 +77,19 @@ impl Probe {
 
     /// Best-of-`passes` bandwidth in GB/s, recorded.
     fn sample(&mut self) {
+        let mut a = crate::memory::filled_vec(self.len, 1.0f32);
         let mut best = f64::INFINITY;
         for _ in 0..self.passes {
             let t0 = Instant::now();
-            self.a.par_chunks_mut(1 << 16).for_each(|c| {
+            a.par_chunks_mut(1 << 16).for_each(|c| {
                 for v in c.iter_mut() {
                     *v = *v * 0.999_9 + 1e-4;
                 }
             });
             best = best.min(t0.elapsed().as_secs_f64());
         }
-        std::hint::black_box(&self.a);
-        self.samples
-            .push((2 * 4 * self.a.len()) as f64 / best / 1e9);
+        std::hint::black_box(&a);
+        self.samples.push((2 * 4 * self.len) as f64 / best / 1e9);
     }
 
     fn best(&self) -> f64 {
@@ -150,8 +152,8 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     })
 }
 
-/// Measures the in-place bandwidth, then every lattice × collision × precision
-/// kernel on a periodic cube of fluid.
+/// Measures every lattice × collision × precision kernel on a periodic cube of fluid,
+/// with a bandwidth probe before each and after the last (see `Probe`).
 pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     let n = opts
         .cells_per_side

@@ -473,9 +473,10 @@ const W1: [f64; 3] = [1.0 / 6.0, 2.0 / 3.0, 1.0 / 6.0];
 const K0: [f64; 3] = [1.0, 0.0, 1.0 / 3.0];
 
 /// Forward 1-D step on the line (i0, i1, i2) = (c −1, 0, +1) → (orders 0, 1, 2), given
-/// the line's pre-summed raw moments. `k` is the reference mass of the line.
+/// the line's pre-summed raw moments and `nu` = −u (negated once per axis by the
+/// caller, not once per line). `k` is the reference mass of the line.
 #[inline(always)]
-fn fwd_from_sums<T: Real>(a: &mut [T; 27], i: [usize; 3], s: [T; 3], u: T, k: Option<T>) {
+fn fwd_from_sums<T: Real>(a: &mut [T; 27], i: [usize; 3], s: [T; 3], nu: T, k: Option<T>) {
     let s0k = match k {
         Some(k) => s[0] + k,
         None => s[0],
@@ -483,10 +484,10 @@ fn fwd_from_sums<T: Real>(a: &mut [T; 27], i: [usize; 3], s: [T; 3], u: T, k: Op
     // Fused: about a sixth of the collision's operations are these transforms, and
     // on one store port its spills, not its arithmetic, set the pace; fewer
     // operations shorten both.
-    let k1 = (-u).mul_add(s0k, s[1]);
+    let k1 = nu.mul_add(s0k, s[1]);
     a[i[0]] = s[0];
     a[i[1]] = k1;
-    a[i[2]] = (-u).mul_add(s[1] + k1, s[2]);
+    a[i[2]] = nu.mul_add(s[1] + k1, s[2]);
 }
 
 #[inline(always)]
@@ -497,9 +498,9 @@ fn line_sums<T: Real>(a: &[T; 27], i: [usize; 3]) -> [T; 3] {
 }
 
 #[inline(always)]
-fn fwd<T: Real>(a: &mut [T; 27], i: [usize; 3], u: T, k: Option<T>) {
+fn fwd<T: Real>(a: &mut [T; 27], i: [usize; 3], nu: T, k: Option<T>) {
     let s = line_sums(a, i);
-    fwd_from_sums(a, i, s, u, k);
+    fwd_from_sums(a, i, s, nu, k);
 }
 
 /// Backward 1-D step: central moments (orders 0, 1, 2) → shifted populations.
@@ -534,8 +535,9 @@ fn opt_k<T: Real>(k: f64) -> Option<T> {
 /// half-step velocity shift, so the momentum gains exactly `force`). Branch-free per cell.
 ///
 /// Never inlined: the body is ~850 operations per lane type and rate variant, and the
-/// kernels call it from several sites; one out-of-line copy per lane type keeps compile
-/// time and code size down at the cost of one call per 8 cells.
+/// scalar and row-end paths call it from several sites; one out-of-line copy per lane
+/// type keeps compile time and code size down there. The fast kernel's inner chunks
+/// inline the body instead (`Cumulant::collide_slots`).
 #[inline(never)]
 pub fn collide_cumulant_shifted_with<T: Real>(
     g: &mut [T; 27],
@@ -663,19 +665,26 @@ fn collide_core<T: Real, const HIGHER_RELAXED: bool, const LIMITED: bool>(
     let uz = (jz + half * force[2]) * inv_rho;
 
     // Forward transform, z then y then x; `k` = reference mass of each line.
+    let (nux, nuy, nuz) = (-ux, -uy, -uz);
     for i in 0..3 {
         for j in 0..3 {
-            fwd_from_sums(&mut a, zline(i, j), sz[3 * i + j], uz, opt_k(W1[i] * W1[j]));
+            fwd_from_sums(
+                &mut a,
+                zline(i, j),
+                sz[3 * i + j],
+                nuz,
+                opt_k(W1[i] * W1[j]),
+            );
         }
     }
     for i in 0..3 {
         for c in 0..3 {
-            fwd(&mut a, yline(i, c), uy, opt_k(W1[i] * K0[c]));
+            fwd(&mut a, yline(i, c), nuy, opt_k(W1[i] * K0[c]));
         }
     }
     for b in 0..3 {
         for c in 0..3 {
-            fwd(&mut a, xline(b, c), ux, opt_k(K0[b] * K0[c]));
+            fwd(&mut a, xline(b, c), nux, opt_k(K0[b] * K0[c]));
         }
     }
 

@@ -36,7 +36,8 @@ pub trait Collision: Sync {
     /// The same update on populations that stay where they lie ([`Slots`]); the fast
     /// kernel calls this one. The default copies them into an array for `collide`;
     /// BGK and TRT implement it directly (and `collide` through it), reading each
-    /// direction twice instead of holding all Q.
+    /// direction twice instead of holding all Q; the cumulant overrides it only to
+    /// inline its body into the inner chunks.
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, a: &mut A, force: Option<[f32; 3]>) {
         let mut f = L::splat(V::splat(0.0));
@@ -101,8 +102,8 @@ pub(crate) fn dot_c<V: Real>(c: [i32; 3], v: [V; 3]) -> V {
 ///
 /// Summed from the pair sums g_i + g_ī and differences g_i − g_ī into several
 /// independent partial sums: a left-to-right sum made the 18 dependent additions of ρ
-/// the longest latency chain of a BGK chunk, and pairs need fewer operations (39
-/// against 48 for D3Q19). Partial sums are plain variables chosen by constant
+/// the longest latency chain of a BGK chunk, and pairs need fewer operations (about 40
+/// against 45 for D3Q19). Partial sums are plain variables chosen by constant
 /// conditions; arrays indexed by counters stayed arrays on the stack and halved the
 /// speed. The order is fixed, so scalar and vector kernels still agree bit for bit.
 #[inline(always)]
@@ -113,15 +114,15 @@ pub fn density_momentum<L: Lattice, V: Real, A: Slots<V>>(f: &A) -> (V, [V; 3]) 
     let mut neg = [z; 3];
     for_each_dir!(L::Q, i => {
         if i % 2 == 1 {
-            let (a, b) = (f.get(i), f.get(i + 1));
-            let s = a + b;
+            let (fi, fo) = (f.get(i), f.get(i + 1));
+            let s = fi + fo;
             match (i / 2) % 4 {
                 0 => r1 = r1 + s,
                 1 => r2 = r2 + s,
                 2 => r3 = r3 + s,
                 _ => r0 = r0 + s,
             }
-            let d = a - b;
+            let d = fi - fo;
             for a in 0..3 {
                 let c = L::C[i][a];
                 if c == 1 {

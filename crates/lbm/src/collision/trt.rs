@@ -86,7 +86,7 @@ impl Collision for Trt {
 impl Trt {
     #[inline(always)]
     fn collide_known<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        // Each branch computes its own state (see `Bgk::collide_slots`).
+        // Each branch computes its own state (see `Bgk::collide_known`).
         let (s, wp, wm) = match &self.smagorinsky {
             None => (
                 cell_state::<L, V, A>(f, force),
