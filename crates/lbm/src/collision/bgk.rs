@@ -76,14 +76,8 @@ impl Bgk {
             Some(m) => {
                 // The eddy viscosity needs the whole non-equilibrium stress first.
                 let s = cell_state::<L, V, A>(f, force);
-                let mut neq = L::splat(V::splat(0.0));
-                for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
-                        let (e, _) = equilibrium_parts::<L, V>(i, &s);
-                        neq[i] = V::splat(0.5) * (f.get(i) + f.get(i + 1)) - e;
-                    }
-                });
-                (s, V::splat(1.0) / m.tau::<L, V>(self.tau, &neq, s.inv_rho))
+                let omega = V::splat(1.0) / m.tau::<L, V, A>(self.tau, f, &s);
+                (s, omega)
             }
         };
         // Without a force the source terms are not even compiled into the chunk.
@@ -95,7 +89,10 @@ impl Bgk {
 }
 
 /// g + ω(g^eq − g) as one FMA after the (nearly exact) difference, then Guo's source
-/// with (1 − ω/2); pair by pair, each pair read just before it is written.
+/// with (1 − ω/2); pair by pair, each pair read just before it is written. The force
+/// is a const parameter although `with_known_force` already made it a literal: with
+/// `if let Some(fb) = force` here instead, LLVM left the D3Q19 BGK chunk at 52.6
+/// executed instructions per cell against 45.5 (callgrind).
 #[inline(always)]
 fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     f: &mut A,

@@ -5,6 +5,7 @@
 //! τ = ½(τ₀ + √(τ₀² + 18√2 C_s²|Π|/ρ)), with Δ = one cell.
 //! The Guo force correction of Π (O(F·u)) is neglected.
 
+use super::{equilibrium_parts, CellState, Slots};
 use crate::lattice::Lattice;
 use crate::simd::Real;
 use crate::unroll::for_each_dir;
@@ -39,23 +40,26 @@ impl Smagorinsky {
         self.cs
     }
 
-    /// Total relaxation time τ₀ + τ_t for molecular τ₀ given the even
-    /// non-equilibrium parts `neq_even[i]` = ½(g_i + g_ī) − f^eq,even_i of every
-    /// direction pair (only odd `i` are read) and the inverse density `inv_rho`.
+    /// Total relaxation time τ₀ + τ_t for molecular τ₀, from the populations `f` and
+    /// their cell state `s` (ρ, u, 1/ρ). Every `get` here precedes the operator's
+    /// writes, so it may run on the AA slots ([`Slots`]).
     #[inline(always)]
-    pub(crate) fn tau<L: Lattice, V: Real>(
+    pub(crate) fn tau<L: Lattice, V: Real, A: Slots<V>>(
         &self,
         tau0: f32,
-        neq_even: &L::Pops<V>,
-        inv_rho: V,
+        f: &A,
+        s: &CellState<V>,
     ) -> V {
-        // Π_ab = Σ_i c_ia c_ib (f_i − f_i^eq); a pair contributes 2 c_a c_b neq⁺.
+        // Π_ab = Σ_i c_ia c_ib (f_i − f_i^eq); a pair contributes 2 c_a c_b neq⁺, with
+        // neq⁺ = ½(g_i + g_ī) − f^eq,even_i.
+        let half = V::splat(0.5);
         let z = V::splat(-0.0);
         let mut p = [z; 6]; // xx yy zz xy xz yz
         for_each_dir!(L::Q, i => {
             if i % 2 == 1 {
                 let c = L::C[i];
-                let n = neq_even[i];
+                let (e, _) = equilibrium_parts::<L, V>(i, s);
+                let n = half.mul_add(f.get(i) + f.get(i + 1), -e);
                 let pairs = [(0, 0), (1, 1), (2, 2), (0, 1), (0, 2), (1, 2)];
                 for (k, &(a, b)) in pairs.iter().enumerate() {
                     let cc = c[a] * c[b];
@@ -75,6 +79,6 @@ impl Smagorinsky {
         // The pair sums above count each pair once: |Π| = 2·√q2.
         let pi = two * q2.sqrt();
         let t0 = V::splat(tau0);
-        V::splat(0.5) * (t0 + (t0 * t0 + V::splat(self.k) * pi * inv_rho).sqrt())
+        V::splat(0.5) * (t0 + (t0 * t0 + V::splat(self.k) * pi * s.inv_rho).sqrt())
     }
 }

@@ -97,14 +97,7 @@ impl Trt {
                 // The eddy viscosity needs the whole non-equilibrium stress first.
                 let s = cell_state::<L, V, A>(f, force);
                 let half = V::splat(0.5);
-                let mut np = L::splat(V::splat(0.0));
-                for_each_dir!(L::Q, i => {
-                    if i % 2 == 1 {
-                        let (e, _) = equilibrium_parts::<L, V>(i, &s);
-                        np[i] = half.mul_add(f.get(i) + f.get(i + 1), -e);
-                    }
-                });
-                let tp = m.tau::<L, V>(self.tau_plus, &np, s.inv_rho);
+                let tp = m.tau::<L, V, A>(self.tau_plus, f, &s);
                 // ω⁻ = 1/(Λ/(τ⁺ − ½) + ½) = (τ⁺ − ½)/(Λ + ½(τ⁺ − ½)): one division,
                 // not two (with the 1/ρ reused in `tau`, the LES chunk went from
                 // four divisions to two).
@@ -126,7 +119,7 @@ impl Trt {
 
 /// Pair by pair, each pair read just before it is written: the non-equilibrium
 /// parts are one FMA each (½ s exact), the updates two FMAs each, then Guo's source
-/// with (1 − ω±/2).
+/// with (1 − ω±/2). `FORCED` as in BGK's `relax`.
 #[inline(always)]
 fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     f: &mut A,
