@@ -405,33 +405,32 @@ impl Collision for Cumulant {
         }
     }
 
-    /// On a lattice other than D3Q27 (which `check_lattice` refuses) the populations
-    /// are set to NaN, so the divergence check stops such a run instead of letting it
-    /// silently run another model.
     #[inline(always)]
     fn collide<L: Lattice, V: Real>(&self, f: &mut L::Pops<V>, force: Option<[f32; 3]>) {
-        if L::Q != 27 {
-            for i in 0..L::Q {
-                f[i] = V::splat(f32::NAN);
-            }
-            return;
-        }
-        let mut g = [V::splat(0.0); 27];
-        for q in 0..27 {
-            g[q] = f[q];
-        }
-        let fv = match force {
-            Some(fb) => fb.map(V::splat),
-            None => [V::splat(0.0); 3],
-        };
-        collide_cumulant_shifted_with(&mut g, &self.rates.splat::<V>(), fv);
-        for q in 0..27 {
-            f[q] = g[q];
-        }
+        self.apply::<L, V, _, false>(f, force);
     }
 
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, a: &mut A, force: Option<[f32; 3]>) {
+        self.apply::<L, V, A, true>(a, force);
+    }
+}
+
+impl Cumulant {
+    /// Gathers the 27 populations, runs the collision (out of line for arrays, inlined
+    /// for the fast chunks' slots: `INLINED`) and writes them back. A const choice, not
+    /// a function argument: passed as a closure, the body was called through a
+    /// non-inlined `FnOnce` shim and the inner chunks lost the inlining (one thread,
+    /// 128×16×16: 30–31 against 38 MLUPS). On a lattice
+    /// other than D3Q27 (which `check_lattice` refuses) the populations are set to
+    /// NaN, so the divergence check stops such a run instead of letting it silently
+    /// run another model.
+    #[inline(always)]
+    fn apply<L: Lattice, V: Real, A: Slots<V>, const INLINED: bool>(
+        &self,
+        a: &mut A,
+        force: Option<[f32; 3]>,
+    ) {
         if L::Q != 27 {
             for i in 0..L::Q {
                 a.put(i, V::splat(f32::NAN));
@@ -446,7 +445,12 @@ impl Collision for Cumulant {
             Some(fb) => fb.map(V::splat),
             None => [V::splat(0.0); 3],
         };
-        collide_inlined(&mut g, &self.rates.splat::<V>(), fv);
+        let rates = self.rates.splat::<V>();
+        if INLINED {
+            collide_inlined(&mut g, &rates, fv);
+        } else {
+            collide_cumulant_shifted_with(&mut g, &rates, fv);
+        }
         for q in 0..27 {
             a.put(q, g[q]);
         }
