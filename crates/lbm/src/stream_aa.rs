@@ -117,6 +117,80 @@ fn prefetch<S>(p: *const S) {
     }
 }
 
+/// `n` consecutive chunks from `x0`, `W` cells apart, whose slots `at(x)` gives;
+/// `before(x)` runs ahead of each (the prefetches). For a two-phase operator the loop
+/// is software-pipelined (`pipelined`).
+#[inline(always)]
+unsafe fn run_chunks<L: Lattice, C: Collision, A: Slots<Vector>>(
+    col: &C,
+    x0: usize,
+    n: usize,
+    force: Option<[f32; 3]>,
+    at: impl Fn(usize) -> A,
+    before: impl Fn(usize),
+) {
+    let end = x0 + n * W;
+    if col.two_phase() && n > 0 {
+        // Two instances with the force known, not `with_known_force`: LLVM merged
+        // its two calls into one taking the force as a value, and the unforced loop
+        // then ran 51.3 executed instructions per cell instead of 40.8 (D3Q19 BGK).
+        // Likewise one instance per variant of the operator (`Collision::variant`).
+        let (at, before) = (&at, &before);
+        match (col.variant(), force) {
+            (0, None) => pipelined::<L, C, A, false, 0>(col, x0, end, [0.0; 3], at, before),
+            (0, Some(fb)) => pipelined::<L, C, A, true, 0>(col, x0, end, fb, at, before),
+            (_, None) => pipelined::<L, C, A, false, 1>(col, x0, end, [0.0; 3], at, before),
+            (_, Some(fb)) => pipelined::<L, C, A, true, 1>(col, x0, end, fb, at, before),
+        }
+    } else {
+        let mut x = x0;
+        while x < end {
+            before(x);
+            col.collide_slots::<L, Vector, A>(&mut at(x), force);
+            x += W;
+        }
+    }
+}
+
+/// The chunks from `x0` to `end` of a two-phase operator, software-pipelined: the
+/// state of chunk k + 1 (its loads, sums and the division by ρ) is formed before
+/// chunk k is relaxed, so that the one's latency overlaps the other's arithmetic. In
+/// program order a chunk's relaxation waits for its own division, and a chunk is
+/// longer than the core's reorder window, so the next chunk's independent loads
+/// could not start meanwhile. Cells of different chunks share no slot (AA pattern),
+/// so reading chunk k + 1 before writing chunk k changes no result.
+#[inline(always)]
+unsafe fn pipelined<
+    L: Lattice,
+    C: Collision,
+    A: Slots<Vector>,
+    const FORCED: bool,
+    const VARIANT: usize,
+>(
+    col: &C,
+    x0: usize,
+    end: usize,
+    fb: [f32; 3],
+    at: &impl Fn(usize) -> A,
+    before: &impl Fn(usize),
+) {
+    let force = if FORCED { Some(fb) } else { None };
+    let mut x = x0;
+    let mut s = col.state_slots::<L, Vector, A>(&at(x), force);
+    while x < end {
+        before(x);
+        let xn = x + W;
+        let next = if xn < end {
+            col.state_slots::<L, Vector, A>(&at(xn), force)
+        } else {
+            s
+        };
+        col.relax_slots::<L, Vector, A, VARIANT>(&mut at(x), &s, force);
+        s = next;
+        x = xn;
+    }
+}
+
 /// One update of every fluid cell; `even` selects the local (even) or neighbour
 /// (odd) half of the AA pair.
 pub(crate) fn update<L, S, C, H>(
@@ -219,16 +293,16 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let mut x = a;
-    while x + W <= b {
+    let n = (b - a) / W;
+    let slots = move |x| EvenChunk::<L, S> { p, x };
+    run_chunks::<L, C, _>(col, a, n, force, slots, |x| {
         if prefetching_chunk(x, a) {
             for_each_dir!(L::Q, i => {
                 prefetch(p[i].wrapping_add(x + PREFETCH));
             });
         }
-        even_cells::<L, S, C, Vector>(p, x, col, force);
-        x += W;
-    }
+    });
+    let x = a + n * W;
     if x < b {
         even_partial::<L, S, C>(p, x, b - x, col, force);
     }
@@ -250,19 +324,25 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
     while x < b {
         let lanes = (b - x).min(W);
         if lanes == W && x >= 1 && x + W < nx {
-            // q[i] covers both the read (through q[ī]) and the write streams.
-            if prefetching_chunk(x, a) {
-                for_each_dir!(L::Q, i => {
-                    prefetch(q[i].wrapping_add(x + PREFETCH));
-                });
-            }
-            odd_cells::<L, S, C, Vector>(q, x, col, force);
+            // The run of chunks from here that neither wrap nor pass the span end.
+            let n = (b.min(nx - 1) - x) / W;
+            let slots = move |x| OddChunk::<L, S> { q, x: x as isize };
+            run_chunks::<L, C, _>(col, x, n, force, slots, |x| {
+                // q[i] covers both the read (through q[ī]) and the write streams.
+                if prefetching_chunk(x, a) {
+                    for_each_dir!(L::Q, i => {
+                        prefetch(q[i].wrapping_add(x + PREFETCH));
+                    });
+                }
+            });
+            x += n * W;
         } else if lanes == W {
             odd_row_end::<L, S, C>(q, x, nx, col, force);
+            x += W;
         } else {
             odd_gathered::<L, S, C>(q, x, lanes, nx, col, force);
+            x += lanes;
         }
-        x += lanes;
     }
 }
 
@@ -301,7 +381,7 @@ struct EvenChunk<'a, L: Lattice, S> {
 impl<L: Lattice, S: Storage, V: Real> Slots<V> for EvenChunk<'_, L, S> {
     #[inline(always)]
     fn get(&self, i: usize) -> V {
-        // SAFETY: built only by `even_cells`, whose caller guarantees the W slots.
+        // SAFETY: built only by `even_span` for chunks inside a fast span.
         unsafe { V::load(self.p[i].add(self.x)) }
     }
     #[inline(always)]
@@ -309,17 +389,6 @@ impl<L: Lattice, S: Storage, V: Real> Slots<V> for EvenChunk<'_, L, S> {
         // SAFETY: as for `get`.
         unsafe { v.store(self.p[opposite(i)].add(self.x)) }
     }
-}
-
-/// W cells from x; `p[i] + x .. + W` must be valid for direction i.
-#[inline(always)]
-unsafe fn even_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
-    p: &L::Pops<*mut S>,
-    x: usize,
-    col: &C,
-    force: Option<[f32; 3]>,
-) {
-    col.collide_slots::<L, V, _>(&mut EvenChunk::<L, S> { p, x }, force);
 }
 
 /// Up to W cells from x0 with periodic wrap in x, as one vector; unused lanes repeat
@@ -430,7 +499,7 @@ impl<L: Lattice, S: Storage, V: Real> Slots<V> for OddChunk<'_, L, S> {
     #[inline(always)]
     fn get(&self, i: usize) -> V {
         let cx = L::C[i][0] as isize;
-        // SAFETY: built only by `odd_cells`, whose caller guarantees the slots.
+        // SAFETY: built only by `odd_span` for chunks that neither wrap nor leave the span.
         unsafe { V::load(self.q[opposite(i)].offset(self.x - cx)) }
     }
     #[inline(always)]
@@ -439,18 +508,6 @@ impl<L: Lattice, S: Storage, V: Real> Slots<V> for OddChunk<'_, L, S> {
         // SAFETY: as for `get`.
         unsafe { v.store(self.q[i].offset(self.x + cx)) }
     }
-}
-
-/// W cells from x (1 ≤ x, x + W < nx): no wrap.
-#[inline(always)]
-unsafe fn odd_cells<L: Lattice, S: Storage, C: Collision, V: Real>(
-    q: &L::Pops<*mut S>,
-    x: usize,
-    col: &C,
-    force: Option<[f32; 3]>,
-) {
-    let x = x as isize;
-    col.collide_slots::<L, V, _>(&mut OddChunk::<L, S> { q, x }, force);
 }
 
 #[allow(clippy::too_many_arguments)]

@@ -1,8 +1,8 @@
 //! Single-relaxation-time (BGK) collision with optional Smagorinsky eddy viscosity.
 
 use super::{
-    cell_state, check_tau, equilibrium_parts, guo_parts, with_known_force, CellState, Collision,
-    Slots, Smagorinsky,
+    check_tau, collide_in_two_phases, equilibrium_parts, guo_parts, CellState, Collision, Slots,
+    Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -59,31 +59,37 @@ impl Collision for Bgk {
         self.collide_slots::<L, V, _>(f, force);
     }
 
+    fn two_phase(&self) -> bool {
+        true
+    }
+
+    fn variant(&self) -> usize {
+        self.smagorinsky.is_some() as usize
+    }
+
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        with_known_force(force, |force| self.collide_known::<L, V, A>(f, force));
+        collide_in_two_phases::<L, V, A, Self>(self, f, force);
     }
-}
 
-impl Bgk {
     #[inline(always)]
-    fn collide_known<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        // Each branch computes its own state: with one computation before the match,
-        // the Smagorinsky branch's reads reused its loads, which then stayed live
-        // (spilled) on the plain path too.
-        let (s, omega) = match &self.smagorinsky {
-            None => (cell_state::<L, V, A>(f, force), V::splat(self.omega)),
-            Some(m) => {
-                // The eddy viscosity needs the whole non-equilibrium stress first.
-                let s = cell_state::<L, V, A>(f, force);
-                let omega = V::splat(1.0) / m.tau::<L, V, A>(self.tau, f, &s);
-                (s, omega)
-            }
+    fn relax_slots<L: Lattice, V: Real, A: Slots<V>, const VARIANT: usize>(
+        &self,
+        f: &mut A,
+        s: &CellState<V>,
+        force: Option<[f32; 3]>,
+    ) {
+        let omega = if VARIANT == 0 {
+            V::splat(self.omega)
+        } else {
+            // The eddy viscosity needs the whole non-equilibrium stress first.
+            let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
+            V::splat(1.0) / m.tau::<L, V, A>(self.tau, f, s)
         };
         // Without a force the source terms are not even compiled into the chunk.
         match force {
-            None => relax::<L, V, A, false>(f, &s, omega, [0.0; 3]),
-            Some(fb) => relax::<L, V, A, true>(f, &s, omega, fb),
+            None => relax::<L, V, A, false>(f, s, omega, [0.0; 3]),
+            Some(fb) => relax::<L, V, A, true>(f, s, omega, fb),
         }
     }
 }

@@ -51,6 +51,48 @@ pub trait Collision: Sync {
     }
     /// Whether the operator is defined on lattice `L`; an error says which lattice to
     /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
+    /// Whether `collide_slots` is `state_slots` followed by `relax_slots` on the same
+    /// slots, so that the kernel may form the next chunk's state before it relaxes
+    /// this one. BGK and TRT say yes: a chunk's state ends in a division whose
+    /// result every later operation waits for, and one chunk (about 350
+    /// instructions) overflows the reorder window, so the core could not start the
+    /// next chunk while it waited (see `stream_aa::run_chunks`).
+    fn two_phase(&self) -> bool {
+        false
+    }
+    /// The first phase: the state of the cells of `a`, read only.
+    #[inline(always)]
+    fn state_slots<L: Lattice, V: Real, A: Slots<V>>(
+        &self,
+        a: &A,
+        force: Option<[f32; 3]>,
+    ) -> CellState<V> {
+        cell_state::<L, V, A>(a, force)
+    }
+    /// Which compiled form of `relax_slots` this operator's options need: 0, or 1
+    /// where an option changes the arithmetic (BGK and TRT: 1 with the Smagorinsky
+    /// eddy viscosity). The kernel instantiates its chunk loop per variant, so the
+    /// option is tested once per run of chunks: tested in the loop, the LES branch
+    /// raised the plain D3Q19 BGK chunk from 41.8 to 47.9 executed instructions per
+    /// cell, and kept out of the pipelined loop it cost TRT + Smagorinsky 20 %.
+    fn variant(&self) -> usize {
+        0
+    }
+    /// The second phase, given the state `state_slots` returned for the same slots,
+    /// not yet written; `VARIANT` is `self.variant()` (variant 1 is correct for
+    /// any options, to the rounding of ω; 0 only where `variant()` is 0). The
+    /// default ignores the state and collides in full.
+    #[inline(always)]
+    fn relax_slots<L: Lattice, V: Real, A: Slots<V>, const VARIANT: usize>(
+        &self,
+        a: &mut A,
+        state: &CellState<V>,
+        force: Option<[f32; 3]>,
+    ) {
+        let _ = state;
+        self.collide_slots::<L, V, A>(a, force);
+    }
+
     fn check_lattice<L: Lattice>(&self) -> Result<(), crate::LbmError> {
         Ok(())
     }
@@ -153,19 +195,38 @@ pub(crate) fn with_known_force<R>(
     }
 }
 
-/// The macroscopic state every operator starts from.
+/// `collide_slots` of a two-phase operator: `state_slots`, then `relax_slots` in
+/// the operator's variant, with the force a literal in each (`with_known_force`).
+#[inline(always)]
+pub(crate) fn collide_in_two_phases<L: Lattice, V: Real, A: Slots<V>, C: Collision>(
+    col: &C,
+    f: &mut A,
+    force: Option<[f32; 3]>,
+) {
+    with_known_force(force, |force| {
+        let s = col.state_slots::<L, V, A>(f, force);
+        match col.variant() {
+            0 => col.relax_slots::<L, V, A, 0>(f, &s, force),
+            _ => col.relax_slots::<L, V, A, 1>(f, &s, force),
+        }
+    });
+}
+
+/// The macroscopic state every operator starts from, of one cell or chunk: what the
+/// first phase of a two-phase operator hands to the second
+/// ([`Collision::state_slots`]).
 #[derive(Clone, Copy)]
-pub(crate) struct CellState<V> {
-    pub rho: V,
-    pub u: [V; 3],
+pub struct CellState<V> {
+    pub(crate) rho: V,
+    pub(crate) u: [V; 3],
     /// u·F (zero without force)
-    pub uf: V,
+    pub(crate) uf: V,
     /// ρ − 1 − 1.5ρ|u|²: the velocity-independent part of every even equilibrium
-    pub base: V,
+    pub(crate) base: V,
     /// 3u, so that 3(c·u) needs no product per direction
-    pub u3: [V; 3],
+    pub(crate) u3: [V; 3],
     /// 1/ρ, for the operators that need it again (a division costs several products)
-    pub inv_rho: V,
+    pub(crate) inv_rho: V,
 }
 
 #[inline(always)]

@@ -20,6 +20,10 @@ pub struct Smagorinsky {
 }
 
 impl Smagorinsky {
+    /// C_s = 0: no eddy viscosity (τ = τ₀ exactly, since √(τ₀²) = τ₀ in IEEE
+    /// arithmetic), for an operator's LES variant run without the model.
+    pub(crate) const OFF: Smagorinsky = Smagorinsky { cs: 0.0, k: 0.0 };
+
     /// Model with constant `cs`; errors unless 0 < C_s ≤ 0.5.
     pub fn new(cs: f64) -> Result<Self, LbmError> {
         if !(cs.is_finite() && cs > 0.0 && cs <= 0.5) {

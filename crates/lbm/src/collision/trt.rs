@@ -4,8 +4,8 @@
 //! exactly mid-link for Poiseuille flow, independent of the viscosity.
 
 use super::{
-    cell_state, check_tau, equilibrium_parts, guo_parts, with_known_force, CellState, Collision,
-    Slots, Smagorinsky,
+    check_tau, collide_in_two_phases, equilibrium_parts, guo_parts, CellState, Collision, Slots,
+    Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -77,33 +77,38 @@ impl Collision for Trt {
         self.collide_slots::<L, V, _>(f, force);
     }
 
+    fn two_phase(&self) -> bool {
+        true
+    }
+
+    fn variant(&self) -> usize {
+        self.smagorinsky.is_some() as usize
+    }
+
     #[inline(always)]
     fn collide_slots<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        with_known_force(force, |force| self.collide_known::<L, V, A>(f, force));
+        collide_in_two_phases::<L, V, A, Self>(self, f, force);
     }
-}
 
-impl Trt {
     #[inline(always)]
-    fn collide_known<L: Lattice, V: Real, A: Slots<V>>(&self, f: &mut A, force: Option<[f32; 3]>) {
-        // Each branch computes its own state (see `Bgk::collide_known`).
-        let (s, wp, wm) = match &self.smagorinsky {
-            None => (
-                cell_state::<L, V, A>(f, force),
-                V::splat(self.omega_plus),
-                V::splat(self.omega_minus),
-            ),
-            Some(m) => {
+    fn relax_slots<L: Lattice, V: Real, A: Slots<V>, const VARIANT: usize>(
+        &self,
+        f: &mut A,
+        s: &CellState<V>,
+        force: Option<[f32; 3]>,
+    ) {
+        let (wp, wm) = match VARIANT {
+            0 => (V::splat(self.omega_plus), V::splat(self.omega_minus)),
+            _ => {
                 // The eddy viscosity needs the whole non-equilibrium stress first.
-                let s = cell_state::<L, V, A>(f, force);
+                let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
                 let half = V::splat(0.5);
-                let tp = m.tau::<L, V, A>(self.tau_plus, f, &s);
+                let tp = m.tau::<L, V, A>(self.tau_plus, f, s);
                 // ω⁻ = 1/(Λ/(τ⁺ − ½) + ½) = (τ⁺ − ½)/(Λ + ½(τ⁺ − ½)): one division,
                 // not two (with the 1/ρ reused in `tau`, the LES chunk went from
                 // four divisions to two).
                 let d = tp - half;
                 (
-                    s,
                     V::splat(1.0) / tp,
                     d / half.mul_add(d, V::splat(self.magic)),
                 )
@@ -111,8 +116,8 @@ impl Trt {
         };
         // Without a force the source terms are not even compiled into the chunk.
         match force {
-            None => relax::<L, V, A, false>(f, &s, wp, wm, [0.0; 3]),
-            Some(fb) => relax::<L, V, A, true>(f, &s, wp, wm, fb),
+            None => relax::<L, V, A, false>(f, s, wp, wm, [0.0; 3]),
+            Some(fb) => relax::<L, V, A, true>(f, s, wp, wm, fb),
         }
     }
 }

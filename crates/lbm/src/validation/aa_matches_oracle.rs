@@ -295,3 +295,42 @@ fn per_cell_operator_plugs_into_both_kernels() {
     });
     compare::<D3Q27, f32, _>(&op, true, None);
 }
+
+/// The LES variant of BGK and TRT run without the model (`Smagorinsky::OFF`) must
+/// equal the plain variant up to the rounding of ω (1/τ in f32 there, rounded from
+/// f64 in the plain one): a kernel that picks variant 1 is never wrong.
+#[test]
+fn les_variant_without_the_model_equals_the_plain_variant() {
+    // 1e-6 of the largest population: a few ulps of ω, far below any model effect
+    // (C_s = 0.1 changes τ at 1e-3 relative on this field).
+    fn assert_close(a: &[f32; 19], b: &[f32; 19], what: &str) {
+        let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        for i in 0..19 {
+            assert!(
+                (a[i] - b[i]).abs() <= 1e-6 * scale,
+                "{what} dir {i}: {} vs {}",
+                a[i],
+                b[i]
+            );
+        }
+    }
+    use crate::collision::cell_state;
+    let mut rng = Rng::new(7);
+    let bgk = Bgk::new(0.52).unwrap();
+    let trt = Trt::new(0.9, 0.25).unwrap();
+    for force in [None, Some([1e-5, -2e-5, 3e-6])] {
+        for _ in 0..20 {
+            let v = random_cell::<D3Q19>(&mut rng);
+            let f0: [f32; 19] = std::array::from_fn(|i| v[i] - D3Q19::w32(i));
+            let s = cell_state::<D3Q19, f32, _>(&f0, force);
+            let (mut a, mut b) = (f0, f0);
+            bgk.relax_slots::<D3Q19, f32, _, 0>(&mut a, &s, force);
+            bgk.relax_slots::<D3Q19, f32, _, 1>(&mut b, &s, force);
+            assert_close(&a, &b, "BGK");
+            let (mut a, mut b) = (f0, f0);
+            trt.relax_slots::<D3Q19, f32, _, 0>(&mut a, &s, force);
+            trt.relax_slots::<D3Q19, f32, _, 1>(&mut b, &s, force);
+            assert_close(&a, &b, "TRT");
+        }
+    }
+}
