@@ -79,6 +79,14 @@ mod arr {
     pub fn mul_add<const N: usize>(a: [f32; N], b: [f32; N], c: [f32; N]) -> [f32; N] {
         std::array::from_fn(|k| super::fma32(a[k], b[k], c[k]))
     }
+    #[inline(always)]
+    pub fn shift_in_first<const N: usize>(a: [f32; N], x: f32) -> [f32; N] {
+        std::array::from_fn(|k| if k == 0 { x } else { a[k - 1] })
+    }
+    #[inline(always)]
+    pub fn shift_in_last<const N: usize>(a: [f32; N], x: f32) -> [f32; N] {
+        std::array::from_fn(|k| if k == N - 1 { x } else { a[k + 1] })
+    }
     /// # Safety
     /// `p .. p + N` valid for reads.
     #[inline(always)]
@@ -159,6 +167,33 @@ mod imp8 {
         #[cfg(not(target_feature = "fma"))]
         {
             add(mul(a, b), c)
+        }
+    }
+    /// [x, a0, …, a6]: one cross-lane permute and a blend (AVX2), no trip through
+    /// memory.
+    #[inline(always)]
+    pub fn shift_in_first(a: Lanes, x: f32) -> Lanes {
+        #[cfg(target_feature = "avx2")]
+        unsafe {
+            let up = _mm256_permutevar8x32_ps(a, _mm256_setr_epi32(0, 0, 1, 2, 3, 4, 5, 6));
+            _mm256_blend_ps::<0b0000_0001>(up, _mm256_set1_ps(x))
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            from_array(super::arr::shift_in_first(to_array(a), x))
+        }
+    }
+    /// [a1, …, a7, x], as `shift_in_first`.
+    #[inline(always)]
+    pub fn shift_in_last(a: Lanes, x: f32) -> Lanes {
+        #[cfg(target_feature = "avx2")]
+        unsafe {
+            let down = _mm256_permutevar8x32_ps(a, _mm256_setr_epi32(1, 2, 3, 4, 5, 6, 7, 7));
+            _mm256_blend_ps::<0b1000_0000>(down, _mm256_set1_ps(x))
+        }
+        #[cfg(not(target_feature = "avx2"))]
+        {
+            from_array(super::arr::shift_in_last(to_array(a), x))
         }
     }
     /// # Safety
@@ -256,6 +291,15 @@ mod imp16 {
         {
             add(mul(a, b), c)
         }
+    }
+    // The row-end shifts through an array: not measured on an AVX-512 host.
+    #[inline(always)]
+    pub fn shift_in_first(a: Lanes, x: f32) -> Lanes {
+        from_array(super::arr::shift_in_first(to_array(a), x))
+    }
+    #[inline(always)]
+    pub fn shift_in_last(a: Lanes, x: f32) -> Lanes {
+        from_array(super::arr::shift_in_last(to_array(a), x))
     }
     /// # Safety
     /// `p .. p + 16` valid for reads.
@@ -455,6 +499,16 @@ macro_rules! lane_vector {
             pub fn to_array(self) -> [f32; $n] {
                 $imp::to_array(self.0)
             }
+            /// The lanes moved up by one, `x` in lane 0: [x, v0, …, v(n−2)].
+            #[inline(always)]
+            pub fn shift_in_first(self, x: f32) -> $name {
+                $name($imp::shift_in_first(self.0, x))
+            }
+            /// The lanes moved down by one, `x` in the last lane: [v1, …, v(n−1), x].
+            #[inline(always)]
+            pub fn shift_in_last(self, x: f32) -> $name {
+                $name($imp::shift_in_last(self.0, x))
+            }
             /// Raw load of `$n` f32 values.
             ///
             /// # Safety
@@ -573,3 +627,31 @@ lane_vector!(
     /// Sixteen single-precision lanes (sixteen consecutive cells of an x row).
     F16x, 16, imp16, load16, store16
 );
+
+#[cfg(test)]
+mod tests {
+    use super::{Vector, F8};
+
+    /// The periodic row ends of the odd update depend on these lane moves.
+    #[test]
+    fn lane_shifts_move_every_lane_by_one() {
+        let a: [f32; 8] = std::array::from_fn(|k| k as f32 + 1.0);
+        let v = F8::from_array(a);
+        assert_eq!(
+            v.shift_in_first(-1.0).to_array(),
+            [-1.0, 1., 2., 3., 4., 5., 6., 7.]
+        );
+        assert_eq!(
+            v.shift_in_last(-1.0).to_array(),
+            [2., 3., 4., 5., 6., 7., 8., -1.]
+        );
+        const W: usize = <Vector as super::Real>::LANES;
+        let b: [f32; W] = std::array::from_fn(|k| k as f32);
+        let up = Vector::from_array(b).shift_in_first(9.0).to_array();
+        let down = Vector::from_array(b).shift_in_last(9.0).to_array();
+        for k in 0..W {
+            assert_eq!(up[k], if k == 0 { 9.0 } else { b[k - 1] });
+            assert_eq!(down[k], if k == W - 1 { 9.0 } else { b[k + 1] });
+        }
+    }
+}
