@@ -271,7 +271,19 @@ pub(crate) fn cell_state<L: Lattice, V: Real, A: Slots<V>>(
 /// Taylor–Green error at n = 64 grew by a fifth: keep the weights as they are.
 #[inline(always)]
 pub(crate) fn equilibrium_parts<L: Lattice, V: Real>(i: usize, s: &CellState<V>) -> (V, V) {
-    let w = L::w32(i);
+    equilibrium_parts_times::<L, V>(i, s, 1.0)
+}
+
+/// `k` times the even and odd parts, `k` a power of two: exactly `k` times the
+/// rounded values of `equilibrium_parts`, at no extra operation (the scale is folded
+/// into the weights).
+#[inline(always)]
+pub(crate) fn equilibrium_parts_times<L: Lattice, V: Real>(
+    i: usize,
+    s: &CellState<V>,
+    k: f32,
+) -> (V, V) {
+    let w = k * L::w32(i);
     let cu3 = dot_c(L::C[i], s.u3);
     let even = (V::splat(0.5 * w) * s.rho).mul_add(cu3 * cu3, V::splat(w) * s.base);
     let odd = (V::splat(w) * s.rho) * cu3;

@@ -4,8 +4,8 @@
 //! exactly mid-link for Poiseuille flow, independent of the viscosity.
 
 use super::{
-    check_tau, collide_in_two_phases, equilibrium_parts, guo_parts, CellState, Collision, Slots,
-    Smagorinsky,
+    check_tau, collide_in_two_phases, equilibrium_parts, equilibrium_parts_times, guo_parts,
+    CellState, Collision, Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -122,9 +122,15 @@ impl Collision for Trt {
     }
 }
 
-/// Pair by pair, each pair read just before it is written: the non-equilibrium
-/// parts are one FMA each (½ s exact), the updates two FMAs each, then Guo's source
-/// with (1 − ω±/2). `FORCED` as in BGK's `relax`.
+/// Pair by pair, each pair read just before it is written: twice the
+/// non-equilibrium parts, 2n± = (g_i ± g_ī) − 2e±, are one subtraction each and the
+/// updates two FMAs each with ω±/2, then Guo's source with (1 − ω±/2). `FORCED` as in
+/// BGK's `relax`. Every factor of two is exact, so this rounds exactly as n± =
+/// ½(g_i ± g_ī) − e± by FMA with ω± did (same bits after 21 steps, with and
+/// without force and Smagorinsky); it moves two operations per pair from the two
+/// FMA pipes, which TRT kept busier than BGK, to the two adders. Gain about 1 %
+/// (D3Q19, one thread, 256×8×8, three interleaved pairs: 152.0–156.5 → 154.0–157.4
+/// MLUPS).
 #[inline(always)]
 fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     f: &mut A,
@@ -134,7 +140,8 @@ fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     fb: [f32; 3],
 ) {
     let half = V::splat(0.5);
-    let (nwp, nwm) = (-wp, -wm);
+    let nwp = -wp;
+    let (hwm, nhwp, nhwm) = (half * wm, -(half * wp), -(half * wm));
     let kp = V::splat(1.0) - half * wp;
     let km = V::splat(1.0) - half * wm;
     for_each_dir!(L::Q, i => {
@@ -148,12 +155,12 @@ fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
             }
             f.put(0, a1);
         } else if i % 2 == 1 {
-            let (e, o) = equilibrium_parts::<L, V>(i, s);
+            let (e2, o2) = equilibrium_parts_times::<L, V>(i, s, 2.0);
             let (a, b) = (f.get(i), f.get(i + 1));
-            let np = half.mul_add(a + b, -e);
-            let nm = half.mul_add(a - b, -o);
-            let mut a1 = nwp.mul_add(np, nwm.mul_add(nm, a));
-            let mut b1 = nwp.mul_add(np, wm.mul_add(nm, b));
+            let np2 = (a + b) - e2;
+            let nm2 = (a - b) - o2;
+            let mut a1 = nhwp.mul_add(np2, nhwm.mul_add(nm2, a));
+            let mut b1 = nhwp.mul_add(np2, hwm.mul_add(nm2, b));
             if FORCED {
                 let (se, so) = guo_parts::<L, V>(i, s, fb);
                 let (e, o) = (kp * se, km * so);
