@@ -1,7 +1,8 @@
 //! Flow-solver throughput benchmark, reported in the bench.json schema of
 //! CONVENTIONS.md. The roofline is this machine's in-place update bandwidth measured
 //! in the same run (read-modify-write of one large f32 array, bytes read + written),
-//! since that is the access pattern of AA streaming.
+//! since that is the access pattern of AA streaming: a probe pass before every burst
+//! of each kernel, so that kernel and probe see the same minutes of a shared host.
 
 use crate::collision::cumulant::CumulantParams;
 use crate::collision::Collision;
@@ -35,8 +36,14 @@ pub struct BenchRun {
     pub mlups: f64,
     /// bytes moved per cell update (Q populations read and written)
     pub bytes_per_update: usize,
-    /// mlups × bytes_per_update / bandwidth
+    /// the in-place bandwidth (GB/s) while this kernel ran: the best of the probe
+    /// passes interleaved with its bursts
+    pub bandwidth_gbs: f64,
+    /// mlups × bytes_per_update / bandwidth_gbs (this run's)
     pub fraction_of_roofline: f64,
+    /// mlups × bytes_per_update / the report's bandwidth_gbs (the best of the whole
+    /// bench): a lower bound
+    pub fraction_of_best_bandwidth: f64,
 }
 
 /// The bench.json document.
@@ -45,7 +52,7 @@ pub struct BenchReport {
     /// in-place (read-modify-write) memory bandwidth of this machine, GB/s (1e9 B/s):
     /// the best of `bandwidth_samples_gbs`
     pub bandwidth_gbs: f64,
-    /// every probe of the run, in order: one before each kernel and one after the last
+    /// each kernel's bandwidth (the runs' `bandwidth_gbs`), in run order
     pub bandwidth_samples_gbs: Vec<f64>,
     /// rayon worker threads used
     pub threads: usize,
@@ -53,47 +60,42 @@ pub struct BenchReport {
     pub runs: Vec<BenchRun>,
 }
 
-/// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one large array. It is
-/// sampled before every kernel and once after the last, and the report takes the best
-/// sample: on a shared host one probe read 20.8 GB/s where others in the same hour
-/// read 33–39, which made kernels look faster than the memory. The best sample makes
-/// every fraction of the roofline a lower bound. Each sample allocates its array and
-/// frees it before the kernel's grid exists, so the bench needs no more memory than
-/// its largest grid (about 1 s of page clearing per sample at 256³).
+/// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one large array, sampled
+/// before every burst of every kernel. Kernel and probe are each the best of the same
+/// bursts, interleaved, so both see the same minutes: on this shared host the probe
+/// read 35–53 GB/s within one two-minute bench, and probes taken between kernels (the
+/// method before) compared a kernel with the luckiest minute of the whole run. The
+/// best probe of the whole bench is kept as a lower-bound fraction. The array is 256
+/// MB at most (16 times the L3 of the development machine; the 1.8 GB of the largest
+/// grid before), allocated once.
 struct Probe {
-    len: usize,
-    passes: usize,
-    samples: Vec<f64>,
+    a: Vec<f32>,
 }
 
 impl Probe {
-    fn new(len: usize, passes: usize) -> Self {
+    fn new(len: usize) -> Self {
         Probe {
-            len,
-            passes,
-            samples: Vec::new(),
+            a: crate::memory::filled_vec(len, 1.0f32),
         }
     }
 
-    /// Best-of-`passes` bandwidth in GB/s, recorded.
-    fn sample(&mut self) {
-        let mut a = crate::memory::filled_vec(self.len, 1.0f32);
-        let mut best = f64::INFINITY;
-        for _ in 0..self.passes {
-            let t0 = Instant::now();
-            a.par_chunks_mut(1 << 16).for_each(|c| {
+    /// Bandwidth in GB/s of passes that move about `bytes` in all (at least one),
+    /// so that a sample lasts as long as the kernel burst it is compared with: the
+    /// best of many short windows would be luckier than the best of long ones.
+    fn sample(&mut self, bytes: f64) -> f64 {
+        let per_pass = (2 * 4 * self.a.len()) as f64;
+        let passes = (bytes / per_pass).round().max(1.0) as usize;
+        let t0 = Instant::now();
+        for _ in 0..passes {
+            self.a.par_chunks_mut(1 << 16).for_each(|c| {
                 for v in c.iter_mut() {
                     *v = *v * 0.999_9 + 1e-4;
                 }
             });
-            best = best.min(t0.elapsed().as_secs_f64());
         }
-        std::hint::black_box(&a);
-        self.samples.push((2 * 4 * self.len) as f64 / best / 1e9);
-    }
-
-    fn best(&self) -> f64 {
-        self.samples.iter().copied().fold(0.0, f64::max)
+        let t = t0.elapsed().as_secs_f64();
+        std::hint::black_box(&self.a);
+        passes as f64 * per_pass / t / 1e9
     }
 }
 
@@ -105,7 +107,6 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     min_bursts: usize,
     probe: &mut Probe,
 ) -> Result<BenchRun, LbmError> {
-    probe.sample();
     let mut g = Grid::<L, S>::new([n, n, n])?;
     for z in 0..n {
         for y in 0..n {
@@ -120,17 +121,19 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
         g.step(col);
     }
     // Other processes share the cores: time bursts of two steps (one AA pair) and
-    // keep the fastest, the one least disturbed; the bandwidth probe does the same.
-    // A floor on the number of bursts as well as on the time gives the slow kernels
-    // as many chances as the fast: with 2 s alone the cumulant at 256³ got 3 bursts
-    // and BGK 10, and its best came out between 35 and 58 MLUPS from run to run. The
-    // probe it is compared with takes the best of 110 passes; 24 bursts or more keep
-    // the two samplings comparable (D3Q19 BGK at 256³: best of 10 bursts 170–177
-    // MLUPS, of 35 bursts 208, same build, same minutes).
+    // keep the fastest, the one least disturbed, each after a probe pass. A floor on
+    // the number of bursts as well as on the time gives the slow kernels as many
+    // chances as the fast: with 2 s alone the cumulant at 256³ got 3 bursts and BGK
+    // 10, and its best came out between 35 and 58 MLUPS from run to run (D3Q19 BGK
+    // at 256³: best of 10 bursts 170–177 MLUPS, of 35 bursts 208, same minutes).
+    let bpu = Grid::<L, S>::bytes_per_update();
+    let burst_bytes = 2.0 * g.cells() as f64 * bpu as f64;
     let mut best = f64::INFINITY;
+    let mut bandwidth = 0.0f64;
     let mut bursts = 0;
     let t0 = Instant::now();
     while bursts < min_bursts || t0.elapsed().as_secs_f64() < min_seconds {
+        bandwidth = bandwidth.max(probe.sample(burst_bytes));
         let tb = Instant::now();
         g.step(col);
         g.step(col);
@@ -139,7 +142,6 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     }
     crate::DivergenceCheck::default().check(&g)?;
     let mlups = (g.cells() as f64 * 2.0) / best / 1e6;
-    let bpu = Grid::<L, S>::bytes_per_update();
     Ok(BenchRun {
         lattice: L::NAME.to_string(),
         collision: label.to_string(),
@@ -147,13 +149,15 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
         cells: g.cells(),
         mlups,
         bytes_per_update: bpu,
+        bandwidth_gbs: bandwidth,
+        fraction_of_roofline: mlups * 1e6 * bpu as f64 / (bandwidth * 1e9),
         // Set from the best probe once every kernel has run.
-        fraction_of_roofline: f64::NAN,
+        fraction_of_best_bandwidth: f64::NAN,
     })
 }
 
 /// Measures every lattice × collision × precision kernel on a periodic cube of fluid,
-/// with a bandwidth probe before each and after the last (see `Probe`).
+/// each against the bandwidth probed between its bursts (see `Probe`).
 pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     let n = opts
         .cells_per_side
@@ -165,10 +169,9 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
             fix: "use 8 to 1024 cells per side",
         });
     }
-    // The probe array is as large as the biggest population set (D3Q27 FP32) so both
-    // see the same memory level.
-    let probe_len = (27 * n * n * n).max(1 << 22);
-    let mut probe = Probe::new(probe_len, if opts.quick { 5 } else { 10 });
+    // Far above the caches, as the grids are, but not their size: it lives beside them.
+    let probe_len = (27 * n * n * n).clamp(1 << 22, 1 << 26);
+    let mut probe = Probe::new(probe_len);
     let (secs, bursts) = if opts.quick { (0.3, 3) } else { (4.0, 24) };
     let bgk = Bgk::new(0.56)?;
     let trt = Trt::from_viscosity(0.02)?;
@@ -193,16 +196,43 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
         measure::<D3Q27, F16s, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
         measure::<D3Q27, F16s, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
     ];
-    probe.sample();
-    let bandwidth = probe.best();
+    let samples: Vec<f64> = runs.iter().map(|r| r.bandwidth_gbs).collect();
+    let bandwidth = samples.iter().copied().fold(0.0, f64::max);
     for r in &mut runs {
-        r.fraction_of_roofline = r.mlups * 1e6 * r.bytes_per_update as f64 / (bandwidth * 1e9);
+        r.fraction_of_best_bandwidth =
+            r.mlups * 1e6 * r.bytes_per_update as f64 / (bandwidth * 1e9);
     }
     runs.shrink_to_fit();
     Ok(BenchReport {
         bandwidth_gbs: bandwidth,
-        bandwidth_samples_gbs: probe.samples,
+        bandwidth_samples_gbs: samples,
         threads: rayon::current_num_threads(),
         runs,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The report's numbers must follow from each other as bench.json says.
+    #[test]
+    fn quick_bench_report_is_consistent() {
+        let r = run(BenchOptions {
+            quick: true,
+            cells_per_side: Some(16),
+        })
+        .unwrap();
+        assert_eq!(r.runs.len(), 10);
+        assert_eq!(r.bandwidth_samples_gbs.len(), r.runs.len());
+        let best = r.bandwidth_samples_gbs.iter().copied().fold(0.0, f64::max);
+        assert_eq!(r.bandwidth_gbs, best);
+        for k in &r.runs {
+            assert!(k.mlups > 0.0 && k.bandwidth_gbs > 0.0, "{k:?}");
+            let bytes = k.mlups * 1e6 * k.bytes_per_update as f64;
+            assert!((k.fraction_of_roofline - bytes / (k.bandwidth_gbs * 1e9)).abs() < 1e-12);
+            assert!((k.fraction_of_best_bandwidth - bytes / (best * 1e9)).abs() < 1e-12);
+            assert!(k.fraction_of_best_bandwidth <= k.fraction_of_roofline);
+        }
+    }
 }

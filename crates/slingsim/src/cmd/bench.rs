@@ -41,26 +41,25 @@ pub fn run(args: &BenchArgs) -> Result<()> {
         .copied()
         .fold(f64::INFINITY, f64::min);
     println!(
-        "in-place update bandwidth {:.1} GB/s (best of {} probes, lowest {:.1}), {} threads",
-        report.bandwidth_gbs,
-        report.bandwidth_samples_gbs.len(),
-        low,
-        report.threads
+        "in-place update bandwidth, probed between each kernel's bursts: {:.1} to {:.1} GB/s, {} threads",
+        low, report.bandwidth_gbs, report.threads
     );
     println!(
-        "{:<6} {:<22} {:<5} {:>10} {:>8} {:>6} {:>9}",
-        "lattice", "collision", "prec", "cells", "MLUPS", "B/upd", "roofline"
+        "{:<6} {:<22} {:<5} {:>10} {:>8} {:>6} {:>6} {:>9} {:>9}",
+        "lattice", "collision", "prec", "cells", "MLUPS", "B/upd", "GB/s", "roofline", "of best"
     );
     for r in &report.runs {
         println!(
-            "{:<6} {:<22} {:<5} {:>10} {:>8.1} {:>6} {:>8.0}%",
+            "{:<6} {:<22} {:<5} {:>10} {:>8.1} {:>6} {:>6.1} {:>8.0}% {:>8.0}%",
             r.lattice,
             r.collision,
             r.precision,
             r.cells,
             r.mlups,
             r.bytes_per_update,
-            100.0 * r.fraction_of_roofline
+            r.bandwidth_gbs,
+            100.0 * r.fraction_of_roofline,
+            100.0 * r.fraction_of_best_bandwidth
         );
     }
 
@@ -82,8 +81,8 @@ fn plot(report: &BenchReport, path: &Path) -> Result<()> {
     let mut chart = ChartBuilder::on(&root)
         .caption(
             format!(
-                "Fraction of the in-place roofline ({:.1} GB/s, {} threads)",
-                report.bandwidth_gbs, report.threads
+                "Fraction of the in-place roofline (bandwidth probed with each kernel, {} threads)",
+                report.threads
             ),
             (FONT, 20),
         )
@@ -101,7 +100,7 @@ fn plot(report: &BenchReport, path: &Path) -> Result<()> {
         .configure_mesh()
         .y_labels(n)
         .y_label_formatter(&|i| labels.get(*i).cloned().unwrap_or_default())
-        .x_desc("MLUPS × bytes per update / bandwidth")
+        .x_desc("MLUPS × bytes per update / bandwidth during the kernel")
         .label_style((FONT, 14))
         .draw()
         .map_err(draw_err("bench.png"))?;
