@@ -32,6 +32,7 @@
 use super::{Collision, Slots};
 use crate::lattice::{Lattice, D3Q27_C, D3Q27_W};
 use crate::simd::Real;
+use crate::unroll::for_each_dir;
 
 /// Relaxation settings of the cumulant operator (all rates dimensionless, per time step).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -437,10 +438,13 @@ impl Cumulant {
             }
             return;
         }
+        // Unrolled: as a counted loop, the odd update's gather (its slot offsets come
+        // from a table) stayed a loop into a zeroed array in memory, and that update
+        // ran at 38 MLUPS against the even one's 50 (one thread).
         let mut g = [V::splat(0.0); 27];
-        for q in 0..27 {
+        for_each_dir!(27, q => {
             g[q] = a.get(q);
-        }
+        });
         let fv = match force {
             Some(fb) => fb.map(V::splat),
             None => [V::splat(0.0); 3],
@@ -451,9 +455,9 @@ impl Cumulant {
         } else {
             collide_cumulant_shifted_with(&mut g, &rates, fv);
         }
-        for q in 0..27 {
+        for_each_dir!(27, q => {
             a.put(q, g[q]);
-        }
+        });
     }
 }
 
