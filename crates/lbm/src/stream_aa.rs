@@ -442,42 +442,65 @@ unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     col: &C,
     force: Option<[f32; 3]>,
 ) {
-    let n = nx as isize;
-    let mut f = L::splat(Vector::splat(0.0));
-    for_each_dir!(L::Q, i => {
-        let src = x0 as isize - L::C[i][0] as isize;
-        let row = q[opposite(i)];
-        f[i] = if src >= 0 && src + W as isize <= n {
-            Vector::load(row.offset(src))
-        } else if src < 0 {
-            // src = −1: lanes [row[nx − 1], row[0 .. W − 1]]
-            Vector::load(row).shift_in_first((*row.add(nx - 1)).decode())
-        } else {
-            // src + W = nx + 1: lanes [row[nx − W + 1 .. nx], row[0]]
-            Vector::load(row.add(nx - W)).shift_in_last((*row).decode())
-        };
-    });
-    col.collide::<L, Vector>(&mut f, force);
-    for_each_dir!(L::Q, i => {
-        let dst = x0 as isize + L::C[i][0] as isize;
-        let row = q[i];
-        if dst >= 0 && dst + W as isize <= n {
-            f[i].store(row.offset(dst));
-        } else if dst < 0 {
-            // dst = −1: lanes 1.. go to row[0 .. W − 1], lane 0 to row[nx − 1];
-            // row[W − 1] keeps its value. The single store comes last, so that with
-            // nx = W it overwrites the kept slot, which is then its own.
-            let v = f[i];
-            v.shift_in_last((*row.add(W - 1)).decode()).store(row);
-            *row.add(nx - 1) = S::encode(v.lane(0));
-        } else {
-            // dst + W = nx + 1: lanes ..W − 1 go to row[nx − W + 1 .. nx], the last
-            // to row[0]; row[nx − W] keeps its value.
-            let v = f[i];
-            v.shift_in_first((*row.add(nx - W)).decode()).store(row.add(nx - W));
-            *row = S::encode(v.lane(W - 1));
+    col.collide_slots::<L, Vector, _>(&mut RowEndChunk::<L, S> { q, x0, nx }, force);
+}
+
+/// The slots of the W cells from `x0` in a chunk that touches a row end (see
+/// `odd_row_end`), collided in place like the inner chunks: through an array, the
+/// two row-end chunks of a 256-cell row took 12 % of the odd update of D3Q19 TRT.
+/// A `put` reads the slot it keeps when it is called: that slot belongs to a cell
+/// outside the chunk, or (nx = W) is the one the pair partner's `get` has already
+/// read, and the single store after the shifted one gives it its new value.
+struct RowEndChunk<'a, L: Lattice, S> {
+    q: &'a L::Pops<*mut S>,
+    x0: usize,
+    nx: usize,
+}
+
+impl<L: Lattice, S: Storage> Slots<Vector> for RowEndChunk<'_, L, S> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> Vector {
+        let (n, nx) = (self.nx as isize, self.nx);
+        let src = self.x0 as isize - L::C[i][0] as isize;
+        let row = self.q[opposite(i)];
+        // SAFETY: built only by `odd_row_end`, for a chunk of W cells inside a row of
+        // nx ≥ W; every address below lies in that row of direction ī's array.
+        unsafe {
+            if src >= 0 && src + W as isize <= n {
+                Vector::load(row.offset(src))
+            } else if src < 0 {
+                // src = −1: lanes [row[nx − 1], row[0 .. W − 1]]
+                Vector::load(row).shift_in_first((*row.add(nx - 1)).decode())
+            } else {
+                // src + W = nx + 1: lanes [row[nx − W + 1 .. nx], row[0]]
+                Vector::load(row.add(nx - W)).shift_in_last((*row).decode())
+            }
         }
-    });
+    }
+    #[inline(always)]
+    fn put(&mut self, i: usize, v: Vector) {
+        let (n, nx) = (self.nx as isize, self.nx);
+        let dst = self.x0 as isize + L::C[i][0] as isize;
+        let row = self.q[i];
+        // SAFETY: as for `get`, in direction i's array.
+        unsafe {
+            if dst >= 0 && dst + W as isize <= n {
+                v.store(row.offset(dst));
+            } else if dst < 0 {
+                // dst = −1: lanes 1.. go to row[0 .. W − 1], lane 0 to row[nx − 1];
+                // row[W − 1] keeps its value. The single store comes last, so that
+                // with nx = W it overwrites the kept slot, which is then its own.
+                v.shift_in_last((*row.add(W - 1)).decode()).store(row);
+                *row.add(nx - 1) = S::encode(v.lane(0));
+            } else {
+                // dst + W = nx + 1: lanes ..W − 1 go to row[nx − W + 1 .. nx], the
+                // last to row[0]; row[nx − W] keeps its value.
+                v.shift_in_first((*row.add(nx - W)).decode())
+                    .store(row.add(nx - W));
+                *row = S::encode(v.lane(W - 1));
+            }
+        }
+    }
 }
 
 /// The slots of the W cells from `x` (1 ≤ x, x + W < nx: no wrap) in the odd update:
