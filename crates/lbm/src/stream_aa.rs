@@ -131,10 +131,10 @@ unsafe fn run_chunks<L: Lattice, C: Collision, A: Slots<Vector>>(
 ) {
     let end = x0 + n * W;
     if col.two_phase() && n > 0 {
-        // Two instances with the force known, not `with_known_force`: LLVM merged
-        // its two calls into one taking the force as a value, and the unforced loop
-        // then ran 51.3 executed instructions per cell instead of 40.8 (D3Q19 BGK).
-        // Likewise one instance per variant of the operator (`Collision::variant`).
+        // One instance per force case with the force known, not `with_known_force`:
+        // LLVM merged its two calls into one taking the force as a value, and the
+        // unforced loop then ran 51.3 executed instructions per cell instead of 40.8
+        // (D3Q19 BGK). Likewise one per variant of the operator (`Collision::variant`).
         let (at, before) = (&at, &before);
         match (col.variant(), force) {
             (0, None) => pipelined::<L, C, A, false, 0>(col, x0, end, [0.0; 3], at, before),

@@ -49,8 +49,6 @@ pub trait Collision: Sync {
             a.put(i, f[i]);
         });
     }
-    /// Whether the operator is defined on lattice `L`; an error says which lattice to
-    /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
     /// Whether `collide_slots` is `state_slots` followed by `relax_slots` on the same
     /// slots, so that the kernel may form the next chunk's state before it relaxes
     /// this one. BGK and TRT say yes: a chunk's state ends in a division whose
@@ -92,7 +90,8 @@ pub trait Collision: Sync {
         let _ = state;
         self.collide_slots::<L, V, A>(a, force);
     }
-
+    /// Whether the operator is defined on lattice `L`; an error says which lattice to
+    /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
     fn check_lattice<L: Lattice>(&self) -> Result<(), crate::LbmError> {
         Ok(())
     }

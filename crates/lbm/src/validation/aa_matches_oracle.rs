@@ -301,14 +301,16 @@ fn per_cell_operator_plugs_into_both_kernels() {
 /// f64 in the plain one): a kernel that picks variant 1 is never wrong.
 #[test]
 fn les_variant_without_the_model_equals_the_plain_variant() {
-    // 1e-6 of the largest population: a few ulps of ω, far below any model effect
-    // (C_s = 0.1 changes τ at 1e-3 relative on this field).
-    fn assert_close(a: &[f32; 19], b: &[f32; 19], what: &str) {
-        let scale = a.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    // Per direction: ω differs by an ulp or two (1/τ rounded once in f64 or twice in
+    // f32), which moves the relaxation step a1 − f0 by that relative amount, and the
+    // FMAs round a1 itself: |a − b| ≤ 2ε(|a1 − f0| + |a1|). A model effect is far
+    // larger (C_s = 0.1 changes τ at 1e-3 relative on this field).
+    fn assert_close(a: &[f32; 19], b: &[f32; 19], f0: &[f32; 19], what: &str) {
         for i in 0..19 {
+            let bound = 2.0 * f32::EPSILON * ((a[i] - f0[i]).abs() + a[i].abs());
             assert!(
-                (a[i] - b[i]).abs() <= 1e-6 * scale,
-                "{what} dir {i}: {} vs {}",
+                (a[i] - b[i]).abs() <= bound,
+                "{what} dir {i}: {} vs {} (bound {bound:e})",
                 a[i],
                 b[i]
             );
@@ -326,11 +328,11 @@ fn les_variant_without_the_model_equals_the_plain_variant() {
             let (mut a, mut b) = (f0, f0);
             bgk.relax_slots::<D3Q19, f32, _, 0>(&mut a, &s, force);
             bgk.relax_slots::<D3Q19, f32, _, 1>(&mut b, &s, force);
-            assert_close(&a, &b, "BGK");
+            assert_close(&a, &b, &f0, "BGK");
             let (mut a, mut b) = (f0, f0);
             trt.relax_slots::<D3Q19, f32, _, 0>(&mut a, &s, force);
             trt.relax_slots::<D3Q19, f32, _, 1>(&mut b, &s, force);
-            assert_close(&a, &b, "TRT");
+            assert_close(&a, &b, &f0, "TRT");
         }
     }
 }
