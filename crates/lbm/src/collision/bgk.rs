@@ -1,8 +1,8 @@
 //! Single-relaxation-time (BGK) collision with optional Smagorinsky eddy viscosity.
 
 use super::{
-    check_tau, collide_in_two_phases, equilibrium_parts, guo_parts, CellState, Collision, Slots,
-    Smagorinsky,
+    check_tau, collide_in_two_phases, guo_parts, scaled_equilibrium_parts, CellState, Collision,
+    Scaled, Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -94,8 +94,8 @@ impl Collision for Bgk {
     }
 }
 
-/// g + ω(g^eq − g) as one FMA after the (nearly exact) difference, then Guo's source
-/// with (1 − ω/2); pair by pair, each pair read just before it is written. The force
+/// (1 − ω)g + ωg^eq as one FMA after the scaled parts, then Guo's source with
+/// (1 − ω/2); pair by pair, each pair read just before it is written. The force
 /// is a const parameter although `with_known_force` already made it a literal: with
 /// `if let Some(fb) = force` here instead, LLVM left the D3Q19 BGK chunk at 52.6
 /// executed instructions per cell against 45.5 (callgrind).
@@ -107,21 +107,22 @@ fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     fb: [f32; 3],
 ) {
     let k = V::splat(1.0) - V::splat(0.5) * omega;
+    let keep = V::splat(1.0) - omega;
+    let r = Scaled::relaxed(s, omega, omega);
     for_each_dir!(L::Q, i => {
         if i == 0 {
-            let (e0, _) = equilibrium_parts::<L, V>(0, s);
-            let a = f.get(0);
-            let mut a1 = omega.mul_add(e0 - a, a);
+            let (e0, _) = scaled_equilibrium_parts::<L, V>(0, s, &r);
+            let mut a1 = keep.mul_add(f.get(0), e0);
             if FORCED {
                 let (se, _) = guo_parts::<L, V>(0, s, fb);
                 a1 = a1 + k * se;
             }
             f.put(0, a1);
         } else if i % 2 == 1 {
-            let (e, o) = equilibrium_parts::<L, V>(i, s);
+            let (e, o) = scaled_equilibrium_parts::<L, V>(i, s, &r);
             let (a, b) = (f.get(i), f.get(i + 1));
-            let mut a1 = omega.mul_add((e + o) - a, a);
-            let mut b1 = omega.mul_add((e - o) - b, b);
+            let mut a1 = keep.mul_add(a, e + o);
+            let mut b1 = keep.mul_add(b, e - o);
             if FORCED {
                 let (se, so) = guo_parts::<L, V>(i, s, fb);
                 a1 = a1 + k * (se + so);

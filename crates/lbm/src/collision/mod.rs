@@ -270,22 +270,53 @@ pub(crate) fn cell_state<L: Lattice, V: Real, A: Slots<V>>(
 /// Taylor–Green error at n = 64 grew by a fifth: keep the weights as they are.
 #[inline(always)]
 pub(crate) fn equilibrium_parts<L: Lattice, V: Real>(i: usize, s: &CellState<V>) -> (V, V) {
-    equilibrium_parts_times::<L, V>(i, s, 1.0)
+    scaled_equilibrium_parts::<L, V>(i, s, &Scaled::of(s))
 }
 
-/// `k` times the even and odd parts, `k` a power of two: exactly `k` times the
-/// rounded values of `equilibrium_parts`, at no extra operation (the scale is folded
-/// into the weights).
+/// The factors ρ and `base` of the equilibrium parts, as they are or times the rates
+/// that relax the even and the odd part ([`scaled_equilibrium_parts`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Scaled<V> {
+    rho_even: V,
+    base: V,
+    rho_odd: V,
+}
+
+impl<V: Real> Scaled<V> {
+    #[inline(always)]
+    fn of(s: &CellState<V>) -> Self {
+        Scaled {
+            rho_even: s.rho,
+            base: s.base,
+            rho_odd: s.rho,
+        }
+    }
+
+    /// ω_e times the even part, ω_o times the odd part.
+    #[inline(always)]
+    pub(crate) fn relaxed(s: &CellState<V>, omega_even: V, omega_odd: V) -> Self {
+        Scaled {
+            rho_even: omega_even * s.rho,
+            base: omega_even * s.base,
+            rho_odd: omega_odd * s.rho,
+        }
+    }
+}
+
+/// [`equilibrium_parts`] with ρ and `base` taken from `k`: with the relaxation rates
+/// folded in there, once per chunk, a relaxation is (1 − ω)g + ωg^eq and costs
+/// two FMAs per pair after the parts, where g + ω(g^eq − g) cost two subtractions
+/// and two FMAs.
 #[inline(always)]
-pub(crate) fn equilibrium_parts_times<L: Lattice, V: Real>(
+pub(crate) fn scaled_equilibrium_parts<L: Lattice, V: Real>(
     i: usize,
     s: &CellState<V>,
-    k: f32,
+    k: &Scaled<V>,
 ) -> (V, V) {
-    let w = k * L::w32(i);
+    let w = L::w32(i);
     let cu3 = dot_c(L::C[i], s.u3);
-    let even = (V::splat(0.5 * w) * s.rho).mul_add(cu3 * cu3, V::splat(w) * s.base);
-    let odd = (V::splat(w) * s.rho) * cu3;
+    let even = (V::splat(0.5 * w) * k.rho_even).mul_add(cu3 * cu3, V::splat(w) * k.base);
+    let odd = (V::splat(w) * k.rho_odd) * cu3;
     (even, odd)
 }
 

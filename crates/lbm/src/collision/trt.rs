@@ -4,8 +4,8 @@
 //! exactly mid-link for Poiseuille flow, independent of the viscosity.
 
 use super::{
-    check_tau, collide_in_two_phases, equilibrium_parts, equilibrium_parts_times, guo_parts,
-    CellState, Collision, Slots, Smagorinsky,
+    check_tau, collide_in_two_phases, guo_parts, scaled_equilibrium_parts, CellState, Collision,
+    Scaled, Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -122,15 +122,11 @@ impl Collision for Trt {
     }
 }
 
-/// Pair by pair, each pair read just before it is written: twice the
-/// non-equilibrium parts, 2n± = (g_i ± g_ī) − 2e±, are one subtraction each and the
-/// updates two FMAs each with ω±/2, then Guo's source with (1 − ω±/2). `FORCED` as in
-/// BGK's `relax`. Every factor of two is exact, so this rounds exactly as n± =
-/// ½(g_i ± g_ī) − e± by FMA with ω± did (same bits after 21 steps, with and
-/// without force and Smagorinsky); it moves two operations per pair from the two
-/// FMA pipes, which TRT kept busier than BGK, to the two adders. Gain about 1 %
-/// (D3Q19, one thread, 256×8×8, three interleaved pairs: 152.0–156.5 → 154.0–157.4
-/// MLUPS).
+/// Pair by pair, each pair read just before it is written: with n± = ½(g_i ± g_ī) − e±,
+/// g_i − ω⁺n⁺ − ω⁻n⁻ = c₁g_i + c₂g_ī + ω⁺e⁺ + ω⁻e⁻, c₁ = 1 − (ω⁺ + ω⁻)/2,
+/// c₂ = (ω⁻ − ω⁺)/2, and likewise for ī with e⁻ negated: two FMAs per population
+/// after the scaled parts (`Scaled::relaxed`), none for the sums and differences of
+/// the pair. Then Guo's source with (1 − ω±/2). `FORCED` as in BGK's `relax`.
 #[inline(always)]
 fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     f: &mut A,
@@ -139,28 +135,26 @@ fn relax<L: Lattice, V: Real, A: Slots<V>, const FORCED: bool>(
     wm: V,
     fb: [f32; 3],
 ) {
-    let half = V::splat(0.5);
-    let nwp = -wp;
-    let (hwm, nhwp, nhwm) = (half * wm, -(half * wp), -(half * wm));
-    let kp = V::splat(1.0) - half * wp;
-    let km = V::splat(1.0) - half * wm;
+    let (one, half) = (V::splat(1.0), V::splat(0.5));
+    let c1 = one - half * (wp + wm);
+    let c2 = half * (wm - wp);
+    let kp = one - half * wp;
+    let km = one - half * wm;
+    let r = Scaled::relaxed(s, wp, wm);
     for_each_dir!(L::Q, i => {
         if i == 0 {
-            let (e0, _) = equilibrium_parts::<L, V>(0, s);
-            let a = f.get(0);
-            let mut a1 = nwp.mul_add(a - e0, a);
+            let (e0, _) = scaled_equilibrium_parts::<L, V>(0, s, &r);
+            let mut a1 = (one - wp).mul_add(f.get(0), e0);
             if FORCED {
                 let (se, _) = guo_parts::<L, V>(0, s, fb);
                 a1 = a1 + kp * se;
             }
             f.put(0, a1);
         } else if i % 2 == 1 {
-            let (e2, o2) = equilibrium_parts_times::<L, V>(i, s, 2.0);
+            let (e, o) = scaled_equilibrium_parts::<L, V>(i, s, &r);
             let (a, b) = (f.get(i), f.get(i + 1));
-            let np2 = (a + b) - e2;
-            let nm2 = (a - b) - o2;
-            let mut a1 = nhwp.mul_add(np2, nhwm.mul_add(nm2, a));
-            let mut b1 = nhwp.mul_add(np2, hwm.mul_add(nm2, b));
+            let mut a1 = c1.mul_add(a, c2.mul_add(b, e + o));
+            let mut b1 = c1.mul_add(b, c2.mul_add(a, e - o));
             if FORCED {
                 let (se, so) = guo_parts::<L, V>(i, s, fb);
                 let (e, o) = (kp * se, km * so);

@@ -302,12 +302,15 @@ fn per_cell_operator_plugs_into_both_kernels() {
 #[test]
 fn les_variant_without_the_model_equals_the_plain_variant() {
     // Per direction: ω differs by an ulp or two (1/τ rounded once in f64 or twice in
-    // f32), which moves the relaxation step a1 − f0 by that relative amount, and the
-    // FMAs round a1 itself: |a − b| ≤ 2ε(|a1 − f0| + |a1|). A model effect is far
-    // larger (C_s = 0.1 changes τ at 1e-3 relative on this field).
+    // f32), which moves the relaxation step a1 − f0 by that relative amount; each
+    // form rounds its few terms (1 − ω)f0, c₂f0_ī, ωe±, none larger than |f0_i|,
+    // |f0_ī| or |a1 − f0| + |a1| (ω < 2): |a − b| ≤ 4ε(|a1 − f0| + |a1| + |f0_i| +
+    // |f0_ī|). A model effect is far larger (C_s = 0.1 changes τ at 1e-3 relative on
+    // this field).
     fn assert_close(a: &[f32; 19], b: &[f32; 19], f0: &[f32; 19], what: &str) {
         for i in 0..19 {
-            let bound = 2.0 * f32::EPSILON * ((a[i] - f0[i]).abs() + a[i].abs());
+            let pair = f0[i].abs() + f0[crate::lattice::opposite(i)].abs();
+            let bound = 4.0 * f32::EPSILON * ((a[i] - f0[i]).abs() + a[i].abs() + pair);
             assert!(
                 (a[i] - b[i]).abs() <= bound,
                 "{what} dir {i}: {} vs {} (bound {bound:e})",
