@@ -76,7 +76,7 @@ fn coupled_sigkill_mid_run_then_resume_completes_identically() {
     let sets = [TINY_COUPLED, &TINY, &["run.duration=0.1"]].concat();
     run_and_kill_after_checkpoint(&quick(), &killed, &sets, (2, 20, 300));
     let rows = assert_history_parses(&killed);
-    assert!(rows >= 2 && rows < 97, "{rows} rows at the kill");
+    assert!((2..97).contains(&rows), "{rows} rows at the kill");
 
     ok(resume(&killed, &[]));
     let full = dir.join("full");

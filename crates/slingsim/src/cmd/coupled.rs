@@ -730,7 +730,7 @@ pub fn simulate_coupled(
         |run: &mut CoupledRun<'_>, sink: &mut dyn RowSink, error: &mut Option<String>| {
             let n = run.step;
             let row = run.observe();
-            if n % stride == 0 || n == n_steps {
+            if n.is_multiple_of(stride) || n == n_steps {
                 if let Some(bad) = row.values().position(|v| !v.is_finite()) {
                     *error = Some(format!(
                         "diverged at t = {:.6} s: history column {bad} is not finite",
@@ -746,7 +746,7 @@ pub fn simulate_coupled(
             }
             if let Some(snap) = snapshots
                 .as_mut()
-                .filter(|x| error.is_none() && n % x.stride == 0)
+                .filter(|x| error.is_none() && n.is_multiple_of(x.stride))
             {
                 let (t, st) = (run.time(), run.states[0]);
                 if let Err(e) = run.flow.snapshot(run.case, &run.plan, &st, (n, t), snap) {

@@ -321,7 +321,7 @@ impl Run<'_> {
                     }
                 }
             }
-            if steps % self.stop.check_every == 0 {
+            if steps.is_multiple_of(self.stop.check_every) {
                 (self.progress)(steps - reported);
                 reported = steps;
                 if steps >= self.stop.min_steps {

@@ -452,7 +452,7 @@ impl Snapshots {
             flow.spec,
             p,
             flow.fluid,
-            &mesh,
+            mesh,
             dx,
             WallSample::LinearExtrapolation,
         )?;
