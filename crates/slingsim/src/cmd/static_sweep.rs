@@ -467,6 +467,28 @@ pub fn sweep_attitudes(
     out
 }
 
+/// The header and rows of static.csv while a sweep runs: the attitudes finished so far
+/// (`held[i]` for `attitudes[i]`), in sweep order, and a last header line that says
+/// the table is partial.
+fn partial_table(
+    header: &[String],
+    attitudes: &[Attitude],
+    held: &[Option<Measured>],
+) -> (Vec<String>, Vec<StaticRow>) {
+    let rows: Vec<StaticRow> = attitudes
+        .iter()
+        .zip(held)
+        .filter_map(|(a, m)| m.map(|m| (*a, m)))
+        .collect();
+    let mut lines = header.to_vec();
+    lines.push(format!(
+        "partial: {} of {} attitudes finished so far; the complete table replaces this file at the end",
+        rows.len(),
+        attitudes.len()
+    ));
+    (lines, rows)
+}
+
 /// Runs the `static` command.
 pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
     let source = CaseSource::read(&args.case)?;
@@ -527,17 +549,7 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
         if let Some(i) = attitudes.iter().position(|x| x == a) {
             held[i] = Some(*m);
         }
-        let rows: Vec<StaticRow> = attitudes
-            .iter()
-            .zip(held.iter())
-            .filter_map(|(a, m)| m.map(|m| (*a, m)))
-            .collect();
-        let mut partial = header.clone();
-        partial.push(format!(
-            "partial: {} of {} attitudes finished so far; the complete table replaces this file at the end",
-            rows.len(),
-            attitudes.len()
-        ));
+        let (partial, rows) = partial_table(&header, &attitudes, &held);
         if let Err(e) = static_table::write(&out.join("static.csv"), &partial, &rows, with_pitch) {
             tracing::warn!("partial static.csv not written: {e}");
         }

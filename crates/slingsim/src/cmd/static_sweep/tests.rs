@@ -380,3 +380,59 @@ fn static_csv_is_an_aero_coefficient_table() {
     assert_eq!(t.coefficients_deg(0.0).cy, 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// While a sweep runs, static.csv holds the attitudes finished so far, in sweep order,
+/// under a `# partial: k of n` line; with a gap left by an unfinished attitude, aero
+/// refuses it as a coefficient table instead of interpolating across the gap.
+#[test]
+fn partial_static_csv_lists_the_finished_attitudes() {
+    let attitude = |y: f64| Attitude {
+        yaw_deg: y,
+        pitch_deg: 0.0,
+    };
+    let measured = |cd: f64| Measured {
+        cd,
+        cy: 0.0,
+        cn: 0.0,
+        cd_rms: 0.01,
+        cy_rms: 0.01,
+        cn_rms: 0.001,
+        st: None,
+        cycles: 4,
+        transient_steps: 100,
+        window_steps: 400,
+        steps: 500,
+        stop: Stop::Cycles,
+    };
+    let attitudes = [attitude(0.0), attitude(45.0), attitude(90.0)];
+    // The sweep finished 90° before 0°, and 45° not yet.
+    let held = [Some(measured(0.9)), None, Some(measured(1.2))];
+    let (lines, rows) = partial_table(&["provenance".into()], &attitudes, &held);
+    assert_eq!(lines[0], "provenance");
+    assert!(
+        lines[1].starts_with("partial: 2 of 3 attitudes"),
+        "{}",
+        lines[1]
+    );
+    let yaws: Vec<f64> = rows.iter().map(|r| r.0.yaw_deg).collect();
+    assert_eq!(yaws, [0.0, 90.0]);
+    assert_eq!(rows[1].1.cd, 1.2);
+
+    let dir = std::env::temp_dir().join(format!("slingsim-partial-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("static.csv");
+    static_table::write(&path, &lines, &rows, false).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.lines()
+            .nth(1)
+            .unwrap()
+            .starts_with("# partial: 2 of 3"),
+        "{text}"
+    );
+    let e = aero::CoefficientTable::from_path(&path)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("static.csv"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
