@@ -12,10 +12,23 @@ use crate::stream_aa::{self, Layout, SyncPtr};
 use crate::LbmError;
 use std::marker::PhantomData;
 
-/// Extra elements after each direction's array: keeps the Q streams of a row out of
-/// the same L1 cache sets when N is a multiple of a large power of two (+38 % in the
-/// probe of lbm-cpu-performance.md).
-const PAD: usize = 16;
+/// Elements from the start of one direction's array to the next (N rounded up to a
+/// vector, then padded): a multiple of 8, and 27 cache lines past a multiple of 4 KB,
+/// one way of the L1. The kernel walks the Q arrays at the same x, each a few lines
+/// ahead by prefetch; 27 lines apart (mod 64 sets) the 19 streams sit 3–4 sets apart
+/// and their windows barely share a set. The former fixed pad of 16 floats put them
+/// on consecutive sets whenever N was a multiple of 1024, five streams deep per set
+/// (unpadded, all in one set, was 38 % slower still in the probe of
+/// lbm-cpu-performance.md). Interleaved on the 2-core EPYC, D3Q19 FP32: one thread,
+/// 4096×4×4 (L3), even update 182–186 → 195–204 MLUPS; two threads at 256³, best of
+/// four one-second runs, BGK 262 → 302 and TRT 243 → 293.
+fn direction_stride(n: usize, element_bytes: usize) -> usize {
+    const WAY_BYTES: usize = 4096;
+    const SPREAD_BYTES: usize = 27 * 64;
+    let (way, spread) = (WAY_BYTES / element_bytes, SPREAD_BYTES / element_bytes);
+    let base = n.div_ceil(8) * 8;
+    base + (spread + way - base % way) % way
+}
 
 /// Density and velocity of every cell, x fastest (index x + nx·(y + ny·z)).
 #[derive(Clone, Debug, PartialEq)]
@@ -63,7 +76,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
             .checked_mul(ny)
             .and_then(|v| v.checked_mul(nz))
             .ok_or(bad("cell count overflows; use fewer cells"))?;
-        let stride = n.div_ceil(8) * 8 + PAD;
+        let stride = direction_stride(n, S::BYTES);
         let len = stride
             .checked_mul(L::Q)
             .ok_or(bad("population storage overflows; use fewer cells"))?;
@@ -560,3 +573,27 @@ fn row_spans<L: Lattice>(
 
 // Raw state export/import for checkpoints.
 mod state;
+
+#[cfg(test)]
+mod tests {
+    use super::direction_stride;
+
+    /// Every stride keeps vectors aligned, leaves room for N cells, wastes less than one
+    /// L1 way, and puts the 19 D3Q19 streams of one x on 19 different L1 sets at least
+    /// three sets apart (64 sets of 64-byte lines in a 4 KB way).
+    #[test]
+    fn direction_strides_spread_the_streams_over_the_l1_sets() {
+        for bytes in [2, 4] {
+            for n in [1, 7, 8, 1000, 1024, 4096, 1 << 24, 100_003] {
+                let s = direction_stride(n, bytes);
+                assert_eq!(s % 8, 0, "n {n}");
+                assert!(s >= n && s - n < 4096 / bytes + 8, "n {n}: stride {s}");
+                let mut sets: Vec<usize> = (0..19).map(|i| (i * s * bytes / 64) % 64).collect();
+                sets.sort_unstable();
+                for w in sets.windows(2) {
+                    assert!(w[1] - w[0] >= 3, "n {n}, {bytes} B: sets {sets:?}");
+                }
+            }
+        }
+    }
+}
