@@ -99,6 +99,11 @@ impl Probe {
     }
 }
 
+/// MLUPS × bytes per update / bandwidth: the fraction of the roofline.
+fn fraction_of(mlups: f64, bytes_per_update: usize, bandwidth_gbs: f64) -> f64 {
+    mlups * 1e6 * bytes_per_update as f64 / (bandwidth_gbs * 1e9)
+}
+
 fn measure<L: Lattice, S: Storage, C: Collision>(
     n: usize,
     col: &C,
@@ -150,7 +155,7 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
         mlups,
         bytes_per_update: bpu,
         bandwidth_gbs: bandwidth,
-        fraction_of_roofline: mlups * 1e6 * bpu as f64 / (bandwidth * 1e9),
+        fraction_of_roofline: fraction_of(mlups, bpu, bandwidth),
         // Set from the best probe once every kernel has run.
         fraction_of_best_bandwidth: f64::NAN,
     })
@@ -199,8 +204,7 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     let samples: Vec<f64> = runs.iter().map(|r| r.bandwidth_gbs).collect();
     let bandwidth = samples.iter().copied().fold(0.0, f64::max);
     for r in &mut runs {
-        r.fraction_of_best_bandwidth =
-            r.mlups * 1e6 * r.bytes_per_update as f64 / (bandwidth * 1e9);
+        r.fraction_of_best_bandwidth = fraction_of(r.mlups, r.bytes_per_update, bandwidth);
     }
     runs.shrink_to_fit();
     Ok(BenchReport {
