@@ -62,9 +62,8 @@ pub struct BenchReport {
 
 /// The in-place bandwidth probe: `a[i] = a[i]·s + t` over one large array, sampled
 /// before every burst of every kernel. Kernel and probe are each the best of the same
-/// bursts, interleaved, so both see the same minutes: on this shared host the probe
-/// read 35–53 GB/s within one two-minute bench, and probes taken between kernels (the
-/// method before) compared a kernel with the luckiest minute of the whole run. The
+/// bursts, interleaved, so both see the same minutes: a shared host's bandwidth drifts
+/// by a third within one bench (docs/performance.md). The
 /// best probe of the whole bench is kept as a lower-bound fraction. The array is 256
 /// MB at most (16 times the L3 of the development machine; the 1.8 GB of the largest
 /// grid before), allocated once.
@@ -128,9 +127,7 @@ fn measure<L: Lattice, S: Storage, C: Collision>(
     // Other processes share the cores: time bursts of two steps (one AA pair) and
     // keep the fastest, the one least disturbed, each after a probe pass. A floor on
     // the number of bursts as well as on the time gives the slow kernels as many
-    // chances as the fast: with 2 s alone the cumulant at 256³ got 3 bursts and BGK
-    // 10, and its best came out between 35 and 58 MLUPS from run to run (D3Q19 BGK
-    // at 256³: best of 10 bursts 170–177 MLUPS, of 35 bursts 208, same minutes).
+    // chances as the fast (with a time floor alone their best varied by half).
     let bpu = Grid::<L, S>::bytes_per_update();
     let burst_bytes = 2.0 * g.cells() as f64 * bpu as f64;
     let mut best = f64::INFINITY;

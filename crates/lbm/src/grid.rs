@@ -18,10 +18,7 @@ use std::marker::PhantomData;
 /// ahead by prefetch; 27 lines apart (mod 64 sets) the 19 streams sit 3–4 sets apart
 /// and their windows barely share a set. The former fixed pad of 16 floats put them
 /// on consecutive sets whenever N was a multiple of 1024, five streams deep per set
-/// (unpadded, all in one set, was 38 % slower still in the probe of
-/// lbm-cpu-performance.md). Interleaved on the 2-core EPYC, D3Q19 FP32: one thread,
-/// 4096×4×4 (L3), even update 182–186 → 195–204 MLUPS; two threads at 256³, best of
-/// four one-second runs, BGK 262 → 302 and TRT 243 → 293.
+/// (measured: docs/performance.md, "Spreading the streams over the L1 sets").
 fn direction_stride(n: usize, element_bytes: usize) -> usize {
     const WAY_BYTES: usize = 4096;
     const SPREAD_BYTES: usize = 27 * 64;

@@ -88,13 +88,9 @@ impl Layout<'_> {
 }
 
 /// How far ahead along the row (in populations) the fast spans prefetch each
-/// direction's stream: 64 floats is two cache lines past the next chunk. The
-/// collision and the memory traffic of a chunk otherwise barely overlap (their times
-/// add up); measured with `examples/kernel_cpu_time` at 192³, D3Q19 BGK one core:
-/// 12.4 ns/cell without, 11.5 at 32, 11.1 at 64, 11.3 at 128 and 256 (8 lanes, Xeon).
-/// On the 2-core EPYC (Zen 2), 256³, two threads, wall time, interleaved runs: no
-/// prefetch 101–113 MLUPS, 64 floats 130–145, 256 or 512 within noise of 64; the
-/// `_MM_HINT_T1` (L2) hint at 64 was slower (109).
+/// direction's stream: 64 floats is two cache lines past the next chunk. Without it
+/// the collision and the memory traffic of a chunk add up instead of overlapping
+/// (distances and hints measured: docs/performance.md, "Prefetch distance").
 /// Prefetches go 16 floats apart, once per 64-byte line: every chunk of 16 lanes,
 /// every second chunk of 8.
 const PREFETCH: usize = 64;
@@ -428,12 +424,9 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
 /// likewise. The shifted store also covers one slot the chunk does not own (the first
 /// or last of the W): it writes back the value that slot holds, read just before, and
 /// the slot belongs to a cell of the same row, which this thread updates before or
-/// after this chunk, never concurrently. Lane by lane instead of the shift, the two
-/// row-end chunks of a periodic row cost about four inner chunks each; with the
-/// shift done through an array (a store, moves and a reload that the store cannot
-/// forward, per direction) the odd D3Q19 BGK update at 256×8×8, one thread, ran at
-/// 155 MLUPS, with register permutes (`shift_in_first`, `shift_in_last`) at 166.5
-/// (128×16×8: 127 → 144).
+/// after this chunk, never concurrently. The shift is a register permute
+/// (`shift_in_first`, `shift_in_last`): through an array, a store the reload cannot
+/// forward, the row-end chunks cost several inner chunks each (docs/performance.md).
 #[inline(never)]
 unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     q: &L::Pops<*mut S>,

@@ -421,8 +421,8 @@ impl Cumulant {
     /// Gathers the 27 populations, runs the collision (out of line for arrays, inlined
     /// for the fast chunks' slots: `INLINED`) and writes them back. A const choice, not
     /// a function argument: passed as a closure, the body was called through a
-    /// non-inlined `FnOnce` shim and the inner chunks lost the inlining (one thread,
-    /// 128×16×16: 30–31 against 38 MLUPS). On a lattice
+    /// non-inlined `FnOnce` shim and the inner chunks lost the inlining (about 20 %
+    /// slower, docs/performance.md). On a lattice
     /// other than D3Q27 (which `check_lattice` refuses) the populations are set to
     /// NaN, so the divergence check stops such a run instead of letting it silently
     /// run another model.
@@ -439,8 +439,7 @@ impl Cumulant {
             return;
         }
         // Unrolled: as a counted loop, the odd update's gather (its slot offsets come
-        // from a table) stayed a loop into a zeroed array in memory, and that update
-        // ran at 38 MLUPS against the even one's 50 (one thread).
+        // from a table) stayed a loop into a zeroed array in memory, a quarter slower.
         let mut g = [V::splat(0.0); 27];
         for_each_dir!(27, q => {
             g[q] = a.get(q);
