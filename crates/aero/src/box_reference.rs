@@ -1,4 +1,4 @@
-//! The box's dimensions and the reference quantities of CONVENTIONS.md.
+//! The box's dimensions and the reference quantities of docs/conventions.md.
 
 use crate::error::GeometryError;
 

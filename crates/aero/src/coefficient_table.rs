@@ -19,7 +19,7 @@ pub const MAX_GAP_DEG: f64 = 15.0;
 /// within one rms of zero is zero within what the run resolved.
 pub const SYMMETRY_TOLERANCE: f64 = 0.02;
 
-/// Nondimensional loads at one yaw (CONVENTIONS.md "Aerodynamic coefficients").
+/// Nondimensional loads at one yaw (docs/conventions.md "Aerodynamic coefficients").
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Coefficients {
     /// Drag, along the relative wind (downstream), per q∞S.

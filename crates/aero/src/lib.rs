@@ -3,7 +3,7 @@
 //! The [`Aerodynamics`] trait is what the 6-DOF integrator calls each step; this crate
 //! provides [`NoAero`] (zero loads) and [`QuasiSteady`], a static coefficient-table model
 //! (`C_D`, `C_Y`, `C_N` vs yaw, as the paper's Fig. 4) extended to every attitude by the
-//! box's mirror symmetries. Frames, signs and reference quantities follow CONVENTIONS.md;
+//! box's mirror symmetries. Frames, signs and reference quantities follow docs/conventions.md;
 //! the model is documented in docs/aero.md.
 //!
 //! ```

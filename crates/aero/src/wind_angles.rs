@@ -11,7 +11,7 @@ use crate::symmetry::{fold_yaw, Parity};
 /// *towards* +V):
 /// - β = atan2(V_y, −V_x) ∈ (−180°, 180°]: the yaw of the body relative to the oncoming
 ///   wind, measured in the body x–y plane, nose right of the upstream direction positive.
-///   For a level box of yaw ψ in air moving along −x_W, β = ψ (CONVENTIONS.md).
+///   For a level box of yaw ψ in air moving along −x_W, β = ψ (docs/conventions.md).
 /// - α = atan2(−V_z, √(V_x² + V_y²)) ∈ [−90°, 90°]: the elevation of the wind out of the
 ///   body x–y plane, positive when the air strikes the bottom (+z_B) face, i.e. nose up
 ///   into a horizontal wind gives α = pitch.
@@ -48,7 +48,7 @@ impl WindAngles {
     }
 
     /// β folded by the box's mirror symmetries into [0°, 90°] (0 = NS, 90 = BS), deg:
-    /// the quantity whose first crossing of 45° is the NS→BS event (CONVENTIONS.md).
+    /// the quantity whose first crossing of 45° is the NS→BS event (docs/conventions.md).
     pub fn folded_yaw_deg(&self) -> f64 {
         fold_yaw(self.beta.to_degrees(), Parity::Even, Parity::Even).0
     }

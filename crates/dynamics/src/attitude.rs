@@ -20,7 +20,7 @@ pub fn attitude_from_components(
 }
 
 /// Attitude from Z-Y-X Euler angles in radians: R = Rz(yaw)·Ry(pitch)·Rx(roll), pitch nose
-/// up positive, roll right side down positive (CONVENTIONS.md).
+/// up positive, roll right side down positive (docs/conventions.md).
 ///
 /// Infallible for finite angles, which is how the tests and internal callers use it; a NaN
 /// or infinite angle gives a NaN quaternion, so angles that come from input (a case file,

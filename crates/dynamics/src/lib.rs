@@ -2,7 +2,7 @@
 //!
 //! The equations are the paper's eq. 1 (body-frame velocities and rates, scalar-first
 //! unit quaternion body→world, inertial position), with the translational rows in their
-//! correct form u̇ = F_x/m + r v − q w (see CONVENTIONS.md). Forces enter as two
+//! correct form u̇ = F_x/m + r v − q w (see docs/conventions.md). Forces enter as two
 //! families ([`ForceModel`]): a *frozen* one (e.g. the flow solver's wrench, which the
 //! coupled code can afford to evaluate only once per step) and a *live* one (gravity,
 //! cables: cheap, re-evaluable at every Runge–Kutta stage). The [`Integrator`] offers the

@@ -19,7 +19,7 @@
 //! C = ∫ x xᵀ dV about r; the CG is r + first/V, C is shifted to the CG by
 //! C_cg = C − V d dᵀ (d = first/V), and the inertia tensor is ρ (tr(C_cg) 𝟙 − C_cg),
 //! i.e. I_xx = ρ∫(y² + z²) dV and the off-diagonal −I_xy = −ρ∫xy dV, the sign convention
-//! of CONVENTIONS.md.
+//! of docs/conventions.md.
 
 use crate::error::DynamicsError;
 use crate::rigid_body::RigidBody;
@@ -35,7 +35,7 @@ pub struct MassProperties {
     /// centre of gravity in the geometry's frame, m
     pub cg: Vector3<f64>,
     /// inertia tensor about the CG along the geometry's axes, kg·m², with the sign
-    /// convention of CONVENTIONS.md (off-diagonal −I_xy, I_xy = ∫xy dm)
+    /// convention of docs/conventions.md (off-diagonal −I_xy, I_xy = ∫xy dm)
     pub inertia_about_cg: Matrix3<f64>,
 }
 

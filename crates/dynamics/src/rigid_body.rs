@@ -6,7 +6,7 @@ use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 
 /// Mass properties of a rigid body whose body frame B has its origin at the CG.
 ///
-/// The inertia tensor is stored in B with the sign convention of CONVENTIONS.md:
+/// The inertia tensor is stored in B with the sign convention of docs/conventions.md:
 /// `I = [[Ixx, −Ixy, −Ixz], [−Ixy, Iyy, −Iyz], [−Ixz, −Iyz, Izz]]`, products of inertia
 /// `Ixy = ∫xy dm`. Fields are private so every instance is physically valid.
 #[derive(Debug, Clone, PartialEq)]

@@ -336,7 +336,7 @@ fn euler_zyx_round_trips_and_matches_rz_ry_rx() {
 
 #[test]
 fn eq1_rows_equal_the_tensor_form_for_a_full_tensor() {
-    // Products of inertia as CONVENTIONS.md: I = [[Ixx,−Ixy,−Ixz],[−Ixy,Iyy,−Iyz],[−Ixz,−Iyz,Izz]].
+    // Products of inertia as docs/conventions.md: I = [[Ixx,−Ixy,−Ixz],[−Ixy,Iyy,−Iyz],[−Ixz,−Iyz,Izz]].
     let (ixx, iyy, izz, ixy, ixz, iyz) = (2.3, 3.1, 4.2, 0.37, -0.21, 0.44);
     let m = 7.5;
     let body = RigidBody::from_moments(m, ixx, iyy, izz, ixy, ixz, iyz).unwrap();

@@ -1,5 +1,5 @@
 //! Flow-solver throughput benchmark, reported in the bench.json schema of
-//! CONVENTIONS.md. The roofline is this machine's in-place update bandwidth measured
+//! docs/conventions.md. The roofline is this machine's in-place update bandwidth measured
 //! in the same run (read-modify-write of one large f32 array, bytes read + written),
 //! since that is the access pattern of AA streaming: a probe pass before every burst
 //! of each kernel, so that kernel and probe see the same minutes of a shared host.

@@ -6,9 +6,9 @@
 //! `__m512`) where the build targets AVX-512, otherwise eight (`F8`, one `__m256` with
 //! AVX, or a `[f32; 8]`). Sixteen lanes halve the instructions per cell of the same
 //! memory traffic, which is what the D3Q19 kernels lacked to reach the roofline here
-//! (docs/lbm.md, "Speed"). Without the instruction set a vector is a plain array with
-//! lane-wise loops. An array was as fast as intrinsics for BGK in the probe of
-//! lbm-cpu-performance.md but 38 % slower for the heavy collisions: LLVM splits an
+//! (docs/performance.md). Without the instruction set a vector is a plain array with
+//! lane-wise loops. An array was as fast as intrinsics for BGK in an early probe
+//! but 38 % slower for the heavy collisions: LLVM splits an
 //! array into scalars and has to re-vectorise them, and in a long operator it
 //! spilled lanes instead. Every implementation performs exactly the same IEEE
 //! operation per lane (fused multiply-add only where the target has FMA, for `f32`

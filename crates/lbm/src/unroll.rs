@@ -1,6 +1,6 @@
 //! Compile-time unrolling of the direction loops. A `for i in 0..Q` loop in the kernels
-//! kept branches and index arithmetic in the hot path (1.75× slower in the probe of
-//! lbm-cpu-performance.md); expanding the body once per literal direction lets every
+//! kept branches and index arithmetic in the hot path (1.75× slower in an early
+//! probe); expanding the body once per literal direction lets every
 //! velocity component and weight fold to a constant.
 
 /// Expands `$body` once for each direction `$i` = 0, 1, … below `$q` (at most 27).

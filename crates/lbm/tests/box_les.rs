@@ -2,7 +2,7 @@
 //! L × W × H = 0.23368 × 0.16764 × 0.17145 m, narrow side forward) at Re = U W/ν = 2·10⁵
 //! with D3Q27 and the cumulant operator (Geier 2017 parametrised, limited), in a
 //! free-slip wind-tunnel section with a velocity inlet and a sponge outlet.
-//! C_D = D/(q∞ S) with S = (W·H + L·H)/2 (CONVENTIONS.md).
+//! C_D = D/(q∞ S) with S = (W·H + L·H)/2 (docs/conventions.md).
 
 use lbm::boundary::{DomainBoundaries, FaceKind, Inlet, Profile, Sponge};
 use lbm::collision::cumulant::CumulantParams;

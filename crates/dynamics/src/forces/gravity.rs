@@ -6,7 +6,7 @@ use crate::state::BodyState;
 use crate::wrench::Wrench;
 use nalgebra::Vector3;
 
-/// Standard gravity, m/s² (CONVENTIONS.md default).
+/// Standard gravity, m/s² (docs/conventions.md default).
 pub const STANDARD_GRAVITY: f64 = 9.80665;
 
 /// Uniform gravitational field; acts at the CG, so it exerts no moment.

@@ -6,7 +6,7 @@ use super::error::{finite_vector, GeometryError};
 
 /// Position and attitude of a body: `position` is the body-frame origin in world
 /// coordinates (m), `attitude` rotates body vectors into world vectors,
-/// v_W = R(attitude) v_B (the CONVENTIONS.md quaternion).
+/// v_W = R(attitude) v_B (the docs/conventions.md quaternion).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Pose {
     /// World-frame position of the body origin, m.

@@ -1,5 +1,5 @@
 //! `static.csv` and `static.png` of `slingsim static`: the aero crate's table format
-//! (CONVENTIONS.md "Output files", docs/aero.md "Table format"): `#` provenance lines,
+//! (docs/conventions.md "Output files", docs/aero.md "Table format"): `#` provenance lines,
 //! then `yaw_deg[,pitch_deg],cd,cy,cn,cd_rms,cy_rms,cn_rms,st,cycles,steps,stop`. The
 //! aero reader uses yaw_deg, cd, cy, cn and ignores the rest.
 
