@@ -8,7 +8,6 @@
 mod case;
 mod checkpoint;
 mod cmd;
-mod envelope;
 mod events;
 mod field_plot;
 mod output;

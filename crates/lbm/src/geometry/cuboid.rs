@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::error::{positive_length, GeometryError};
-use super::shape::{first_crossing, slab_interval};
+use super::shape::{first_crossing, parallel, slab_interval};
 use super::{Aabb, Pose, Shape};
 
 /// Solid box centred on `pose.position` with half-extents along body x, y, z (m).
@@ -61,5 +61,11 @@ impl Shape for Cuboid {
         let r = self.pose.attitude.to_rotation_matrix();
         let half = r.matrix().abs() * self.half;
         Aabb::from_centre_half(self.pose.position, half)
+    }
+
+    fn is_prism_along(&self, axis: &Vector3<f64>) -> bool {
+        [Vector3::x(), Vector3::y(), Vector3::z()]
+            .into_iter()
+            .any(|b| parallel(&self.pose, b, axis))
     }
 }

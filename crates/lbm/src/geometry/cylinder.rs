@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::error::{positive_length, GeometryError};
-use super::shape::{first_crossing, quadric_interval, slab_interval};
+use super::shape::{first_crossing, parallel, quadric_interval, slab_interval};
 use super::{Aabb, Pose, Shape};
 
 /// Radial part of a ray in the body frame as the (a, b, c) of [`quadric_interval`].
@@ -75,6 +75,10 @@ impl Shape for Cylinder {
             a.map(|ak| self.half_length * ak.abs() + self.radius * (1.0 - ak * ak).max(0.0).sqrt());
         Aabb::from_centre_half(self.pose.position, half)
     }
+
+    fn is_prism_along(&self, axis: &Vector3<f64>) -> bool {
+        parallel(&self.pose, Vector3::z(), axis)
+    }
 }
 
 /// Solid cylinder of infinite length along body z through `pose.position` (the 2D
@@ -134,5 +138,9 @@ impl Shape for InfiniteCylinder {
             }
         });
         Aabb::from_centre_half(self.pose.position, half)
+    }
+
+    fn is_prism_along(&self, axis: &Vector3<f64>) -> bool {
+        parallel(&self.pose, Vector3::z(), axis)
     }
 }

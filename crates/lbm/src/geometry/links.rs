@@ -68,15 +68,50 @@ fn sorted_difference(a: &[usize], b: &[usize]) -> Vec<usize> {
     out
 }
 
+/// Grid axes along which `shape` spans the domain as an infinite prism: it is a
+/// prism along the axis ([`Shape::is_prism_along`]) and reaches across the whole
+/// fluid extent of it. On a periodic axis that is all `n` nodes, a length of one
+/// period n·dx; on a bounded axis, whose first and last node layers are the face
+/// layers of the domain, the section between the two face planes (halfway between
+/// each face layer and its first fluid node). Such a body is voxelised as its
+/// infinite extrusion: the same section in every layer, the face layers included.
+pub fn spanned_axes(grid: &GridSpec, shape: &dyn Shape) -> [bool; 3] {
+    let bb = shape.aabb();
+    std::array::from_fn(|a| {
+        let mut e = Vector3::zeros();
+        e[a] = 1.0;
+        let n = grid.n[a] as f64;
+        let (lo, hi) = if grid.periodic[a] {
+            (-0.5, n - 0.5)
+        } else {
+            (0.5, n - 1.5)
+        };
+        // A body cut exactly at the planes still spans; rounding of its pose must
+        // not decide that.
+        let slack = 1e-9;
+        shape.is_prism_along(&e)
+            && bb.min[a] <= grid.origin[a] + (lo + slack) * grid.dx
+            && bb.max[a] >= grid.origin[a] + (hi - slack) * grid.dx
+    })
+}
+
 /// Marks the nodes of `grid` inside `shape` and finds the boundary links for the
 /// velocity set `c` (e.g. `&D3Q19_C`; entry 0 must be the rest velocity).
 ///
-/// A link counts when its fluid end is a grid node and its solid end, at the unwrapped
-/// position fluid + c·dx, is inside the shape and either in the grid or across a
-/// periodic axis. A solid end outside a non-periodic grid is left to the domain
-/// boundary condition. Periodic wrap assumes the body is itself periodic along that
-/// axis (an infinite cylinder) or does not cross the boundary: `solid_cells` lists
-/// only nodes whose own position is inside.
+/// A link counts when its fluid end is a grid node and its solid end is a solid node:
+/// in the grid, or across a periodic axis the node it wraps to (so links always agree
+/// with the solid cells the solver paints). Its q comes from the unwrapped link when
+/// the shape contains the unwrapped end (a periodic body such as an infinite
+/// cylinder, or one longer than the period), else from the image of the link that
+/// ends at the wrapped node. A solid end outside a non-periodic grid is left to the
+/// domain boundary condition.
+///
+/// Along the axes of [`spanned_axes`] every point and ray is projected onto the
+/// body's cross-section plane (the axis coordinate set to the body's centre, the
+/// ray's axis component dropped): a spanning box or cylinder is infinitely long, its
+/// links with an axial component get exactly the q of their in-plane projection, all
+/// layers are identical, and a box ending at a free-slip plane also covers the face
+/// cells behind it, so that its free-slip mirror image is the body itself.
 ///
 /// ```
 /// use lbm::geometry::{boundary_links, Cuboid, GridSpec, Pose, Shape};
@@ -95,7 +130,25 @@ fn sorted_difference(a: &[usize], b: &[usize]) -> Vec<usize> {
 /// assert!(!links.solid_cells.is_empty());
 /// ```
 pub fn boundary_links(grid: &GridSpec, shape: &dyn Shape, c: &[[i32; 3]]) -> BodyLinks {
-    let bb = shape.aabb();
+    let span = spanned_axes(grid, shape);
+    let centre = shape.pose().position;
+    let point = |p: Vector3<f64>| {
+        let mut p = p;
+        for a in 0..3 {
+            if span[a] {
+                p[a] = centre[a];
+            }
+        }
+        p
+    };
+    let contains = |p: Vector3<f64>| shape.contains(&point(p));
+    let mut bb = shape.aabb();
+    for a in 0..3 {
+        if span[a] {
+            bb.min[a] = f64::NEG_INFINITY;
+            bb.max[a] = f64::INFINITY;
+        }
+    }
     let reach = c
         .iter()
         .flat_map(|v| v.iter())
@@ -129,7 +182,7 @@ pub fn boundary_links(grid: &GridSpec, shape: &dyn Shape, c: &[[i32; 3]]) -> Bod
         for j in lo[1]..hi[1] {
             for i in lo[0]..hi[0] {
                 let p = grid.position([i as i64, j as i64, k as i64]);
-                if shape.contains(&p) {
+                if contains(p) {
                     solid[local(i, j, k)] = true;
                     out.solid_cells.push(grid.index([i, j, k]));
                 }
@@ -150,36 +203,58 @@ pub fn boundary_links(grid: &GridSpec, shape: &dyn Shape, c: &[[i32; 3]]) -> Bod
                         ijk[1] + ci[1] as i64,
                         ijk[2] + ci[2] as i64,
                     ];
+                    // The node the link ends on: across a periodic face, its image.
+                    let mut wrapped = nb;
                     let mut in_region = true;
                     let mut usable = true;
                     for a in 0..3 {
-                        let inside_grid = nb[a] >= 0 && nb[a] < grid.n[a] as i64;
-                        if !inside_grid && !grid.periodic[a] {
-                            usable = false;
+                        let n = grid.n[a] as i64;
+                        if nb[a] < 0 || nb[a] >= n {
+                            if grid.periodic[a] {
+                                wrapped[a] = nb[a].rem_euclid(n);
+                            } else {
+                                usable = false;
+                            }
                         }
-                        if nb[a] < lo[a] as i64 || nb[a] >= hi[a] as i64 {
+                        if wrapped[a] < lo[a] as i64 || wrapped[a] >= hi[a] as i64 {
                             in_region = false;
                         }
                     }
                     if !usable {
                         continue;
                     }
-                    let link = Vector3::new(ci[0] as f64, ci[1] as f64, ci[2] as f64) * grid.dx;
-                    let xs = xf + link;
+                    let xw = grid.position(wrapped);
                     let nb_solid = if in_region {
-                        solid[local(nb[0] as usize, nb[1] as usize, nb[2] as usize)]
+                        solid[local(
+                            wrapped[0] as usize,
+                            wrapped[1] as usize,
+                            wrapped[2] as usize,
+                        )]
                     } else {
-                        // Across a periodic face or outside the region: ask the shape.
-                        shape.contains(&xs)
+                        contains(xw)
                     };
                     if !nb_solid {
                         continue;
+                    }
+                    let mut link = Vector3::new(ci[0] as f64, ci[1] as f64, ci[2] as f64) * grid.dx;
+                    let xs = xf + link;
+                    // A body that does not continue across the periodic face: the
+                    // wrapped node sees the image of the link that ends on it.
+                    let origin = if wrapped != nb && !contains(xs) {
+                        xw - link
+                    } else {
+                        xf
+                    };
+                    for a in 0..3 {
+                        if span[a] {
+                            link[a] = 0.0;
+                        }
                     }
                     // The fluid end is outside and the solid end inside, so the crossing
                     // is in (0, 1]; the slack only absorbs rounding of a surface that
                     // passes through the solid node itself.
                     let q = shape
-                        .ray_hit(&xf, &link, 1.0 + 1e-9)
+                        .ray_hit(&point(origin), &link, 1.0 + 1e-9)
                         .unwrap_or(1.0)
                         .clamp(f64::MIN_POSITIVE, 1.0);
                     out.links.push(BoundaryLink {

@@ -23,7 +23,7 @@ pub use cuboid::Cuboid;
 pub use cylinder::{Cylinder, InfiniteCylinder};
 pub use error::GeometryError;
 pub use grid::GridSpec;
-pub use links::{boundary_links, BodyLinks, BoundaryLink};
+pub use links::{boundary_links, spanned_axes, BodyLinks, BoundaryLink};
 pub use mesh::TriangleMesh;
 pub use pose::Pose;
 pub use shape::Shape;

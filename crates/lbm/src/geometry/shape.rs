@@ -26,6 +26,15 @@ pub trait Shape: Send + Sync {
     /// World-frame bounding box, m (tight for the analytic shapes).
     fn aabb(&self) -> Aabb;
 
+    /// Whether the shape is a prism along the world unit vector `axis`: every line
+    /// parallel to `axis` meets it in one interval containing its pose's plane, and
+    /// its cross-section is the same all along (a box with an edge along `axis`, a
+    /// cylinder with its axis along it). A prism that spans a grid axis is voxelised
+    /// as infinitely long (see [`super::boundary_links`]). Default: no.
+    fn is_prism_along(&self, _axis: &Vector3<f64>) -> bool {
+        false
+    }
+
     /// World velocity (m/s) of the surface point at `p_world` for origin velocity
     /// `v_world` (m/s) and world-frame angular velocity `omega_world` (rad/s).
     fn surface_velocity(
@@ -36,6 +45,12 @@ pub trait Shape: Send + Sync {
     ) -> Vector3<f64> {
         self.pose().point_velocity(v_world, omega_world, p_world)
     }
+}
+
+/// Whether the body-frame axis `body_axis` of `pose` is parallel (either sign) to the
+/// world unit vector `axis`, up to rounding of the attitude.
+pub(crate) fn parallel(pose: &Pose, body_axis: Vector3<f64>, axis: &Vector3<f64>) -> bool {
+    pose.attitude.transform_vector(&body_axis).dot(axis).abs() >= 1.0 - 1e-12
 }
 
 /// The first surface crossing of a ray, given the closed interval [t0, t1] of ray
