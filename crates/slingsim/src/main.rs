@@ -8,6 +8,7 @@
 mod case;
 mod checkpoint;
 mod cmd;
+mod envelope;
 mod events;
 mod field_plot;
 mod output;
