@@ -1,10 +1,14 @@
 //! The safe airspeed envelope on the quasi-steady model (docs/envelope.md): the steady
-//! trim of load and sling at a speed ([`trim`]).
+//! trim of load and sling at a speed ([`trim`]), the linearised dynamics about it by
+//! central differences in minimal coordinates ([`linearise`]), its eigenvalues named by
+//! dominant motion ([`modes`]).
 //!
 //! Everything here works on one [`Model`]: the full nonlinear state derivative of the
 //! case (gravity, sling with apex and swivel, quasi-steady aerodynamics at the relative
 //! wind) exactly as the time loop integrates it, through `dynamics::state_derivative`.
 
+pub mod linearise;
+pub mod modes;
 pub mod trim;
 
 #[cfg(test)]
@@ -107,4 +111,23 @@ impl<'a> Model<'a> {
         let r = q.to_rotation_matrix().into_inner();
         r * self.case.body.inertia() * r.transpose()
     }
+}
+
+/// Columns e_fa, e_lat, e₃ of the sling frame at `s` (the axes the modes are named in): e₃ from the
+/// suspension point to the CG, e_lat horizontal to the right of the wind, e_fa = e_lat × e₃.
+pub fn sling_frame(model: &Model<'_>, s: &BodyState) -> Matrix3<f64> {
+    let line = s.position_world - model.suspension(s);
+    let e3 = if line.norm() > 1e-9 {
+        line / line.norm()
+    } else {
+        Vector3::z()
+    };
+    let h = model.case.air.upwind_heading();
+    let mut e_lat = Vector3::new(-h.sin(), h.cos(), 0.0);
+    e_lat -= e3 * e3.dot(&e_lat);
+    if e_lat.norm() < 1e-9 {
+        e_lat = Vector3::y();
+    }
+    let e_lat = e_lat.normalize();
+    Matrix3::from_columns(&[e_lat.cross(&e3), e_lat, e3])
 }

@@ -2,10 +2,14 @@
 
 use std::path::Path;
 
-use super::trim::trim;
+use super::linearise::linearise;
+use super::modes::{modes, Mode};
+use super::trim::{solve_from, trim};
 use super::Model;
+use crate::case::modes::rest_modes;
 use crate::case::Case;
 use crate::cmd::run::parse_overrides;
+use dynamics::ForceModel;
 
 /// A shipped case with `key=value` overrides.
 fn case(name: &str, sets: &[&str]) -> Case {
@@ -41,6 +45,104 @@ fn with(extra: &[&'static str]) -> Vec<&'static str> {
         .collect()
 }
 
+fn found_modes(case: &Case) -> (super::trim::Trim, Vec<Mode>) {
+    let model = Model::new(case).expect("quasi-steady model");
+    let t = solve_from(&model, 0.0).expect("trim exists");
+    let lin = linearise(&model, &t.state);
+    assert!(lin.converged, "Jacobian step not converged: {lin:?}");
+    let m = modes(&model, &lin).expect("modes");
+    (t, m)
+}
+
+fn mode<'a>(ms: &'a [Mode], name: &str) -> &'a Mode {
+    ms.iter().find(|m| m.name == name).expect("named mode")
+}
+
+#[test]
+fn vacuum_modes_equal_check_natural_frequencies_undamped() {
+    // No aerodynamics, no cable damping: the linear modes are the conservative system's,
+    // so they must be `check`'s natural frequencies (an independent symmetric-stiffness
+    // linearisation) to 1e-6 relative, both differences' truncation being ~1e-10, and
+    // the damping ratios zero to 1e-9 (rounding of the eigenvalue iteration ~1e-12).
+    let c = case(
+        "conex-25mph.toml",
+        &[
+            "aero={model=\"none\"}",
+            "sling.legs.0.damping=0",
+            "sling.legs.1.damping=0",
+            "sling.legs.2.damping=0",
+            "sling.legs.3.damping=0",
+        ],
+    );
+    let (_, ms) = found_modes(&c);
+    let gravity = c.gravity();
+    let forces: [&dyn ForceModel; 2] = [&gravity, &c.sling];
+    let mut reference: Vec<f64> = rest_modes(&c.body, &forces, &c.rest)
+        .iter()
+        .map(|m| m.omega)
+        .collect();
+    reference.sort_by(f64::total_cmp);
+    let mut linear: Vec<f64> = ms.iter().map(|m| m.omega).filter(|&w| w > 0.0).collect();
+    linear.sort_by(f64::total_cmp);
+    // Yaw about the point apex has no restoring stiffness: check drops it, the envelope
+    // reports it neutral (ω = 0).
+    assert_eq!(linear.len(), reference.len(), "{ms:#?} vs {reference:?}");
+    for (a, b) in linear.iter().zip(&reference) {
+        assert!((a - b).abs() <= 1e-6 * b, "ω {a} vs check's {b}");
+    }
+    for m in &ms {
+        assert!(m.zeta.abs() <= 1e-9, "{}: ζ = {}", m.name, m.zeta);
+    }
+    assert_eq!(mode(&ms, "yaw").omega, 0.0);
+}
+
+#[test]
+fn point_mass_pendulum_swings_at_root_g_over_l() {
+    // The pendulum case with its cable on the CG: a point mass on an elastic string,
+    // whose swing is √(g/ℓ) exactly with ℓ the stretched length L₀ + mg/k (the string's
+    // lateral stiffness is T/ℓ); the rotations then have no stiffness at all.
+    let c = case(
+        "pendulum.toml",
+        &[
+            "sling.legs.0.load.point=[0.0, 0.0, 0.0]",
+            "sling.legs.0.damping=0",
+        ],
+    );
+    let (_, ms) = found_modes(&c);
+    let l = 1.0 + c.body.mass() * c.g / 1.0e5;
+    let expected = (c.g / l).sqrt();
+    for name in ["swing_fore_aft", "swing_lateral"] {
+        let w = mode(&ms, name).omega;
+        assert!(
+            (w - expected).abs() <= 1e-6 * expected,
+            "{name}: {w} vs {expected}"
+        );
+    }
+    let bounce = (1.0e5 / c.body.mass()).sqrt();
+    assert!((mode(&ms, "bounce").omega - bounce).abs() <= 1e-6 * bounce);
+    for name in ["yaw", "pitch", "roll"] {
+        assert_eq!(mode(&ms, name).omega, 0.0, "{name} should be neutral");
+    }
+}
+
+#[test]
+fn rigid_box_swings_as_compound_pendulum() {
+    // Four legs to a point apex, made rigid: the box swings about the apex as a compound
+    // pendulum, ω² = m g d / (I + m d²), with I = I_yy fore-aft and I_xx sideways.
+    let c = case("conex-25mph.toml", &with(&["aero={model=\"none\"}"]));
+    let (t, ms) = found_modes(&c);
+    let model = Model::new(&c).unwrap();
+    let d = (t.state.position_world - model.suspension(&t.state)).norm();
+    let m = c.body.mass();
+    let i = c.body.inertia();
+    let compound = |i: f64| (m * c.g * d / (i + m * d * d)).sqrt();
+    let fa = mode(&ms, "swing_fore_aft").omega;
+    let lat = mode(&ms, "swing_lateral").omega;
+    // 1e-5: the legs' stretch under the swing is (ω/ω_bounce)² ≈ 3e-6 of the motion.
+    assert!((fa / compound(i[(1, 1)]) - 1.0).abs() < 1e-5, "{fa}");
+    assert!((lat / compound(i[(0, 0)]) - 1.0).abs() < 1e-5, "{lat}");
+}
+
 #[test]
 fn drag_only_trim_trails_at_atan_drag_over_weight() {
     // Constant C_D = 1 through the CG: the sling lines up with weight + drag, so the
@@ -62,6 +164,77 @@ fn drag_only_trim_trails_at_atan_drag_over_weight() {
     );
     assert!(t.beta_folded_deg < 1e-6);
     assert_eq!(report.note, "narrow side forward");
+}
+
+#[test]
+fn drag_only_fore_aft_damping_matches_quasi_steady_pendulum() {
+    // The swing θ about the apex moves the CG at d θ̇ along t = (−cos θ₀, 0, −sin θ₀);
+    // the drag ½ρSC_D|w|w (w the air velocity relative to the CG) then changes by
+    // −(2D/U) ẋ along the stream and −(D/U) ż across it (∂D/∂V = 2D/U), a generalised
+    // damping c = (D/U) d² (1 + cos²θ₀). The resultant F = √(W² + D²) is fixed, so the
+    // stiffness is F d: ω_n = √(F d / J), ζ = c / (2 J ω_n), J = I_yy + m d².
+    let c = case(
+        "conex-25mph.toml",
+        &with(&["aero.table=\"../data/tables/box-drag-only.csv\""]),
+    );
+    let (t, ms) = found_modes(&c);
+    let model = Model::new(&c).unwrap();
+    let d = (t.state.position_world - model.suspension(&t.state)).norm();
+    let (m, u) = (c.body.mass(), c.air.speed);
+    let drag = 0.5 * c.air.rho * u * u * c.geometry.reference_area();
+    let w = m * c.g;
+    let th = drag.atan2(w);
+    let j = c.body.inertia()[(1, 1)] + m * d * d;
+    let omega = ((w * w + drag * drag).sqrt() * d / j).sqrt();
+    let zeta = drag / u * d * d * (1.0 + th.cos().powi(2)) / (2.0 * j * omega);
+    let fa = mode(&ms, "swing_fore_aft");
+    // The 2 %; the model is this pendulum's to the sling's stretch (~1e-5).
+    assert!(
+        (fa.zeta / zeta - 1.0).abs() < 0.02,
+        "ζ {} vs {zeta}",
+        fa.zeta
+    );
+    assert!(
+        (fa.omega / omega - 1.0).abs() < 0.02,
+        "ω {} vs {omega}",
+        fa.omega
+    );
+}
+
+#[test]
+fn destabilising_yaw_slope_grows_at_analytic_rate() {
+    // C_N = 0.1 sin 2β: C_Nψ = 0.2 /rad at NS. The box is pitched with the sling by the
+    // trim's angle α, so the quasi-steady yaw moment is q S ℓ cos²α C_N(β) about z_B,
+    // which is the sling line; the point apex adds no yaw stiffness. Hence
+    // σ = √(q S ℓ cos²α C_Nψ / I_zz) (the issue's √(q S ℓ C_Nψ / I_zz) at α = 0).
+    let c = case(
+        "conex-25mph.toml",
+        &with(&["aero.table=\"../data/tables/box-unstable.csv\""]),
+    );
+    let model = Model::new(&c).unwrap();
+    let report = trim(&model);
+    assert!(
+        report.note.contains("statically unstable") && report.note.contains("broad side"),
+        "{}",
+        report.note
+    );
+    let (t, ms) = found_modes(&c);
+    let u = c.air.speed;
+    let q = 0.5 * c.air.rho * u * u;
+    let alpha = t.euler_deg[1].to_radians();
+    let sigma = (q
+        * c.geometry.reference_area()
+        * c.geometry.reference_length()
+        * alpha.cos().powi(2)
+        * 0.2
+        / c.body.inertia()[(2, 2)])
+        .sqrt();
+    let yaw = mode(&ms, "yaw");
+    assert!(
+        (yaw.sigma / sigma - 1.0).abs() < 0.02,
+        "σ {} vs {sigma}",
+        yaw.sigma
+    );
 }
 
 #[test]
