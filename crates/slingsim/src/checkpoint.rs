@@ -30,8 +30,9 @@ pub const FORMAT_VERSION: u32 = 1;
 pub const CURRENT_FILE: &str = "checkpoint.bin";
 /// The previous good checkpoint, kept until a newer one is complete.
 pub const PREVIOUS_FILE: &str = "checkpoint.prev.bin";
-/// Where a checkpoint is written before it is renamed into place; never read.
-pub const TEMP_FILE: &str = "checkpoint.tmp";
+/// Where a checkpoint is written before it is renamed into place (the atomic-write
+/// helper's temporary of `checkpoint.bin`); never read.
+pub const TEMP_FILE: &str = ".tmp.checkpoint.bin";
 /// Case keys (JSON pointers) a resumed run may change: only the run length, so a run
 /// can be extended. Everything else must match for the restart to be the same run.
 pub const RESUMABLE_CASE_KEYS: &[&str] = &["/run/duration"];
@@ -613,44 +614,37 @@ fn io(action: &'static str, path: &Path) -> impl FnOnce(std::io::Error) -> Check
     }
 }
 
-/// fsync of a directory, so renames in it survive a power loss.
-fn sync_dir(dir: &Path) -> Result<(), CheckpointError> {
-    File::open(dir)
-        .and_then(|d| d.sync_all())
-        .map_err(io("syncing directory", dir))
-}
-
 /// Writes `ckpt` into `dir` so that a crash at any instant leaves a complete, readable
-/// checkpoint (the newest or the one before):
+/// checkpoint (the newest or the one before), through the one atomic-write helper
+/// ([`lbm::output::write_atomic`]):
 ///
-/// 1. write `checkpoint.tmp` and fsync it (readers never look at it);
+/// 1. write [`TEMP_FILE`] and fsync it (readers never look at it);
 /// 2. if `checkpoint.bin` exists, rename it to `checkpoint.prev.bin` (replacing the
 ///    older previous one) and fsync the directory;
-/// 3. rename `checkpoint.tmp` to `checkpoint.bin` and fsync the directory.
+/// 3. rename the temporary file to `checkpoint.bin` and fsync the directory.
 ///
 /// Between 2 and 3 only `checkpoint.prev.bin` exists, and it is the latest good one;
 /// [`load`] falls back to it.
 pub fn write_atomic(dir: &Path, ckpt: &Checkpoint) -> Result<(), CheckpointError> {
     let bytes = ckpt.to_bytes()?;
-    let tmp = dir.join(TEMP_FILE);
     let current = dir.join(CURRENT_FILE);
     let previous = dir.join(PREVIOUS_FILE);
-    {
-        let mut f = OpenOptions::new()
-            .write(true)
-            .create(true)
-            .truncate(true)
-            .open(&tmp)
-            .map_err(io("creating", &tmp))?;
-        f.write_all(&bytes).map_err(io("writing", &tmp))?;
-        f.sync_all().map_err(io("syncing", &tmp))?;
-    }
-    if current.exists() {
-        fs::rename(&current, &previous).map_err(io("renaming to checkpoint.prev.bin", &current))?;
-        sync_dir(dir)?;
-    }
-    fs::rename(&tmp, &current).map_err(io("renaming to checkpoint.bin", &tmp))?;
-    sync_dir(dir)
+    lbm::output::write_atomic(&current, |w| {
+        w.write_all(&bytes)?;
+        w.flush()?;
+        w.get_ref().sync_all()?;
+        // Step 2 inside the write: the new image is durable before anything is renamed.
+        if current.exists() {
+            fs::rename(&current, &previous)?;
+            File::open(dir)?.sync_all()?;
+        }
+        Ok(())
+    })
+    .map_err(|e| CheckpointError::Io {
+        action: "writing",
+        path: current.clone(),
+        source: std::io::Error::other(e),
+    })
 }
 
 /// Which file a resume uses.
@@ -681,7 +675,7 @@ fn read_file(path: &Path) -> Result<Checkpoint, CheckpointError> {
 /// Loads the checkpoint of run directory `dir` for the case with hash `case_hash`.
 ///
 /// Uses `checkpoint.bin`; if it is missing or damaged and `checkpoint.prev.bin` is good,
-/// uses that and says so in `warning`. `checkpoint.tmp` is never read (it may be a
+/// uses that and says so in `warning`. The temporary file is never read (it may be a
 /// half-written file). A case mismatch is refused outright, without fallback: the previous
 /// file belongs to the same run and would mismatch too.
 pub fn load(dir: &Path, case_hash: u64) -> Result<Loaded, CheckpointError> {
@@ -1047,7 +1041,12 @@ mod tests {
         assert_eq!((l.checkpoint.header.step, l.source), (2, Source::Previous));
         assert!(l.warning.unwrap().contains("missing"));
 
-        // The next write recovers: a stale tmp is overwritten.
+        // The next write recovers: a stale tmp is overwritten. (The name is the one
+        // the atomic-write helper uses.)
+        assert_eq!(
+            lbm::output::temp_path(&dir.join(CURRENT_FILE)),
+            dir.join(TEMP_FILE)
+        );
         write_atomic(&dir, &sample(4)).unwrap();
         let l = load(&dir, 0x0123_4567_89ab_cdef).unwrap();
         assert_eq!((l.checkpoint.header.step, l.source), (4, Source::Current));

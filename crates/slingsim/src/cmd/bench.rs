@@ -65,7 +65,10 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 
     let json = args.out.join("bench.json");
     let text = serde_json::to_string_pretty(&report).context("serialising bench.json")?;
-    std::fs::write(&json, text + "\n").with_context(|| format!("writing {}", json.display()))?;
+    lbm::output::write_atomic(&json, |w| {
+        std::io::Write::write_all(w, (text + "\n").as_bytes())
+    })
+    .with_context(|| format!("writing {}", json.display()))?;
     let png = args.out.join("bench.png");
     plot(&report, &png)?;
     println!("wrote {} and {}", json.display(), png.display());
@@ -74,6 +77,13 @@ pub fn run(args: &BenchArgs) -> Result<()> {
 
 /// One horizontal bar per kernel: its fraction of the in-place roofline.
 fn plot(report: &BenchReport, path: &Path) -> Result<()> {
+    lbm::output::write_atomic_via(path, |tmp| {
+        draw(report, tmp).map_err(|e| std::io::Error::other(format!("{e:#}")))
+    })?;
+    Ok(())
+}
+
+fn draw(report: &BenchReport, path: &Path) -> Result<()> {
     ensure_font()?;
     let n = report.runs.len().max(1);
     let root = BitMapBackend::new(path, (900, 120 + 36 * n as u32)).into_drawing_area();

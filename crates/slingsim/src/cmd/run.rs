@@ -193,10 +193,9 @@ fn write_case_copy(dir: &Path, tree: &toml::Value, origin: &str) -> anyhow::Resu
         dir.display(),
         toml::to_string(tree).context("cannot serialise the case")?
     );
-    let tmp = dir.join("case.toml.tmp");
-    std::fs::write(&tmp, text).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, dir.join(CASE_COPY))
-        .with_context(|| format!("cannot write {}", dir.join(CASE_COPY).display()))
+    let path = dir.join(CASE_COPY);
+    lbm::output::write_atomic(&path, |w| std::io::Write::write_all(w, text.as_bytes()))
+        .with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// The case tree as JSON, plus `files`: the FNV-1a-64 of every file it references

@@ -74,14 +74,14 @@ fn integrators(out: &Path) -> Result<()> {
         .collect::<Result<Vec<_>>>()?;
 
     let csv_path = out.join("integrators.csv");
-    let mut w = csv::Writer::from_path(&csv_path)
-        .with_context(|| format!("cannot write {}", csv_path.display()))?;
-    for row in &rows {
-        w.serialize(row)
-            .with_context(|| format!("writing {}", csv_path.display()))?;
-    }
-    w.flush()
-        .with_context(|| format!("writing {}", csv_path.display()))?;
+    lbm::output::write_atomic(&csv_path, |out| {
+        let mut w = csv::Writer::from_writer(out);
+        for row in &rows {
+            w.serialize(row).map_err(std::io::Error::other)?;
+        }
+        w.flush()
+    })
+    .with_context(|| format!("cannot write {}", csv_path.display()))?;
 
     let png_path = out.join("integrators.png");
     plot_sigma(&rows, &png_path)?;
@@ -131,6 +131,13 @@ fn legend_mark(x: i32, y: i32, color: RGBColor) -> PathElement<(i32, i32)> {
 /// |σ| vs Δt on log-log axes, one line per scheme; filled markers mark growth (σ > 0),
 /// hollow markers decay (σ < 0).
 fn plot_sigma(rows: &[Row], path: &Path) -> Result<()> {
+    lbm::output::write_atomic_via(path, |tmp| {
+        draw_sigma(rows, tmp).map_err(|e| std::io::Error::other(format!("{e:#}")))
+    })?;
+    Ok(())
+}
+
+fn draw_sigma(rows: &[Row], path: &Path) -> Result<()> {
     ensure_font()?;
     let what = path.display().to_string();
     let positive: Vec<f64> = rows

@@ -135,6 +135,21 @@ pub fn history_png(
     rows: &[HistoryRow],
     transition_s: Option<f64>,
 ) -> PlotResult {
+    atomically(path, |tmp| draw_history(tmp, title, rows, transition_s))
+}
+
+/// Draws a picture with `draw` into the temporary file of `path`, then moves it over
+/// `path` ([`lbm::output::write_atomic_via`]).
+fn atomically(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> PlotResult {
+    lbm::output::write_atomic_via(path, |tmp| draw(tmp).map_err(std::io::Error::other)).map_err(err)
+}
+
+fn draw_history(
+    path: &Path,
+    title: &str,
+    rows: &[HistoryRow],
+    transition_s: Option<f64>,
+) -> PlotResult {
     register_fonts();
     let root = BitMapBackend::new(path, (1200, 1500)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;
@@ -206,6 +221,10 @@ pub struct SweepSeries {
 
 /// Draws `sweep.png`: mean trailing angle against the swept quantity, transitions marked.
 pub fn sweep_png(path: &Path, x_label: &str, series: &[SweepSeries]) -> PlotResult {
+    atomically(path, |tmp| draw_sweep(tmp, x_label, series))
+}
+
+fn draw_sweep(path: &Path, x_label: &str, series: &[SweepSeries]) -> PlotResult {
     register_fonts();
     let root = BitMapBackend::new(path, (1000, 700)).into_drawing_area();
     root.fill(&WHITE).map_err(err)?;

@@ -22,7 +22,15 @@ pub struct SweepRow {
 
 /// Writes `sweep.csv`; a null is an empty field.
 pub fn write(path: &Path, param_names: &[String], rows: &[SweepRow]) -> std::io::Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    lbm::output::write_atomic(path, |out| write_rows(out, param_names, rows))
+        .map_err(std::io::Error::other)
+}
+
+fn write_rows(
+    out: &mut impl Write,
+    param_names: &[String],
+    rows: &[SweepRow],
+) -> std::io::Result<()> {
     let mut header = vec![
         "speed".to_string(),
         "mean_trailing_deg".into(),
