@@ -220,3 +220,47 @@ fn edited_case_or_other_changes_are_refused_naming_the_field() {
     ok(o);
     assert!(!p.join("checkpoint.bin").exists());
 }
+
+/// The STL mesh is part of the case: a resume after the mesh file was edited (here
+/// scaled by 2, which changed the max tension from 3.86 to 6.70 N in the report of
+/// issue 18) is refused naming `files.body.mesh`, and the same run resumes once the
+/// mesh is put back.
+#[test]
+fn edited_stl_mesh_is_refused_on_resume() {
+    let dir = scratch("resume-mesh");
+    let mesh = dir.join("box.stl");
+    std::fs::copy(cases().join("data/conex-box.stl"), &mesh).unwrap();
+    let text = std::fs::read_to_string(cases().join("conex-25mph-stl.toml"))
+        .unwrap()
+        .replace("data/conex-box.stl", mesh.to_str().unwrap())
+        .replace(
+            "\"../data/tables/",
+            &format!("\"{}/", tables().to_str().unwrap()),
+        );
+    let case = write(&dir, "stl.toml", &text);
+    let part = dir.join("part");
+    ok(run_with(&case, &part, &["run.duration=0.5"]));
+    let original = std::fs::read_to_string(&mesh).unwrap();
+    let scaled: String = original
+        .lines()
+        .map(|l| match l.trim().strip_prefix("vertex ") {
+            Some(v) => {
+                let xyz: Vec<String> = v
+                    .split_whitespace()
+                    .map(|x| (2.0 * x.parse::<f64>().unwrap()).to_string())
+                    .collect();
+                format!("      vertex {}\n", xyz.join(" "))
+            }
+            None => format!("{l}\n"),
+        })
+        .collect();
+    std::fs::write(&mesh, scaled).unwrap();
+    let o = resume(&part, &["run.duration=1"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success() && err.contains("files.body.mesh"),
+        "{err}"
+    );
+    std::fs::write(&mesh, original).unwrap();
+    ok(resume(&part, &["run.duration=1"]));
+}

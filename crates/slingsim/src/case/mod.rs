@@ -8,6 +8,7 @@ pub mod aero_model;
 pub mod air;
 pub mod body;
 pub mod error;
+pub mod files;
 pub mod initial;
 pub mod lbm_settings;
 pub mod locate;

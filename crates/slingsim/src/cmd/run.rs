@@ -12,6 +12,7 @@ use lbm::FlowState;
 use super::coupled::{check_coupled_carry, check_flow_state, coupling_steps, FlowPlan};
 use super::loop_state::{CoupledCarry, CoupledResume, OwnedCarry};
 use super::simulate::{LoopView, Outcome, Resume, RowSink, SimOptions};
+use crate::case::files::visit_file_fields;
 use crate::case::resolved::Case;
 use crate::case::{CaseSource, Override};
 use crate::checkpoint::{self, Checkpoint, CheckpointError, CheckpointHeader};
@@ -141,11 +142,10 @@ struct RunInfo {
     apex: Option<cables::ApexState>,
 }
 
-/// Makes the relative file paths of a case tree absolute against the case's folder, so
-/// the copy in the output folder reads the same files: `aero.table`, `body.mesh` and every `file` of
-/// the sling (carrier motion tables).
+/// Makes the relative paths of the files a case reads ([`visit_file_fields`]) absolute
+/// against the case's folder, so the copy in the output folder reads the same files.
 fn absolutise_paths(tree: &mut toml::Value, base: &Path) {
-    let fix = |v: &mut toml::Value| {
+    visit_file_fields(tree, &mut |_, v| {
         if let toml::Value::String(s) = v {
             let p = Path::new(s.as_str());
             if p.is_relative() {
@@ -156,34 +156,10 @@ fn absolutise_paths(tree: &mut toml::Value, base: &Path) {
                 *s = abs.to_string_lossy().into_owned();
             }
         }
-    };
-    if let Some(t) = tree.get_mut("aero").and_then(|a| a.get_mut("table")) {
-        fix(t);
-    }
-    if let Some(m) = tree.get_mut("body").and_then(|b| b.get_mut("mesh")) {
-        fix(m);
-    }
-    fn walk(v: &mut toml::Value, fix: &dyn Fn(&mut toml::Value)) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, x) in t.iter_mut() {
-                    if k == "file" {
-                        fix(x);
-                    } else {
-                        walk(x, fix);
-                    }
-                }
-            }
-            toml::Value::Array(a) => a.iter_mut().for_each(|x| walk(x, fix)),
-            _ => {}
-        }
-    }
-    if let Some(s) = tree.get_mut("sling") {
-        walk(s, &fix);
-    }
+    });
 }
 
-/// Writes the case copy atomically (tmp + rename), so a crash leaves the old or the new.
+/// Writes the case copy atomically, so a crash leaves the old or the new.
 fn write_case_copy(dir: &Path, tree: &toml::Value, origin: &str) -> anyhow::Result<()> {
     let text = format!(
         "# The case of this run as it ran: {} with its --set overrides applied and file\n\
@@ -198,47 +174,21 @@ fn write_case_copy(dir: &Path, tree: &toml::Value, origin: &str) -> anyhow::Resu
         .with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// The case tree as JSON, plus `files`: the FNV-1a-64 of every file it references
-/// (`aero.table`, the sling's `file`s) by field path, so a table edited between a run
-/// and its resume is a case mismatch too, named by its field.
+/// The case tree as JSON, plus `files`: the FNV-1a-64 of every file the case reads
+/// ([`visit_file_fields`]: mesh, coefficient table, carrier tables) by field path, so a
+/// file edited between a run and its resume is a case mismatch too, named by its field.
 fn tree_json(tree: &toml::Value) -> anyhow::Result<serde_json::Value> {
     let mut v = serde_json::to_value(tree).context("cannot convert the case to JSON")?;
     let mut files = serde_json::Map::new();
-    let mut add = |field: String, value: &toml::Value| {
+    visit_file_fields(&mut tree.clone(), &mut |field, value| {
         if let toml::Value::String(path) = value {
-            let digest = std::fs::read(path).map_or_else(
+            let digest = std::fs::read(path.as_str()).map_or_else(
                 |e| format!("unreadable: {e}"),
                 |b| format!("{:016x}", checkpoint::fnv1a64(&b)),
             );
-            files.insert(field, serde_json::Value::String(digest));
+            files.insert(field.to_string(), serde_json::Value::String(digest));
         }
-    };
-    if let Some(t) = tree.get("aero").and_then(|a| a.get("table")) {
-        add("aero.table".into(), t);
-    }
-    fn walk(v: &toml::Value, at: &str, add: &mut dyn FnMut(String, &toml::Value)) {
-        match v {
-            toml::Value::Table(t) => {
-                for (k, x) in t {
-                    let here = format!("{at}.{k}");
-                    if k == "file" {
-                        add(here, x);
-                    } else {
-                        walk(x, &here, add);
-                    }
-                }
-            }
-            toml::Value::Array(a) => {
-                for (i, x) in a.iter().enumerate() {
-                    walk(x, &format!("{at}.{i}"), add);
-                }
-            }
-            _ => {}
-        }
-    }
-    if let Some(sl) = tree.get("sling") {
-        walk(sl, "sling", &mut add);
-    }
+    });
     if let serde_json::Value::Object(m) = &mut v {
         m.insert("files".into(), serde_json::Value::Object(files));
     }
