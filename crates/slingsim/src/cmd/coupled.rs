@@ -408,6 +408,50 @@ fn to_body(ft: &ForceTorque, units: &UnitSystem, st: &BodyState) -> Wrench {
     Wrench::new(st.world_to_body(&(r * f_g)), st.world_to_body(&(r * m_g)))
 }
 
+/// How a coupled run began: the hold ran (`ok`: to its end), or the flow came back
+/// from a checkpoint at coupling step n.
+enum Hold {
+    Ran { steps: u64, wall: f64, ok: bool },
+    Resumed(u64),
+}
+
+/// The closing throughput line of a coupled run over `cells` lattice nodes: `moved`
+/// coupling steps (flow steps of `dt` s) in a wall time, after `hold`.
+fn throughput_line(
+    cells: f64,
+    hold: &Hold,
+    (moved, loop_wall): (u64, f64),
+    dt: f64,
+    threads: usize,
+) -> String {
+    // A rate only for a completed interval of nonzero length: a stopped hold or a loop
+    // with no step done has no rate to state.
+    let rate = |steps: u64, wall: f64| {
+        (steps > 0 && wall > 0.0).then(|| cells * steps as f64 / wall / 1e6)
+    };
+    let held = match *hold {
+        Hold::Ran {
+            steps,
+            wall,
+            ok: true,
+        } => match rate(steps, wall) {
+            Some(r) => format!("held {r:.2} MLUPS"),
+            None => format!("held {steps} steps"),
+        },
+        Hold::Ran {
+            wall, ok: false, ..
+        } => format!("the hold stopped after {wall:.1} s"),
+        Hold::Resumed(start) => format!("resumed at step {start}"),
+    };
+    match rate(moved, loop_wall) {
+        Some(r) => format!(
+            "coupled: {moved} moving steps in {loop_wall:.1} s ({r:.2} MLUPS; {held}), {:.3} core-h per simulated second",
+            loop_wall / (moved as f64 * dt) * threads as f64 / 3600.0
+        ),
+        None => format!("coupled: {moved} moving steps ({held})"),
+    }
+}
+
 /// The coupling step (the flow step, s) and the number of coupling steps of a coupled
 /// case; `None` for a quasi-steady case (whose step is `integrator.dt`).
 pub fn coupling_steps(case: &Case) -> anyhow::Result<Option<(f64, u64)>> {
@@ -723,7 +767,6 @@ pub fn simulate_coupled(
         }
         None => None,
     };
-    let mut hold_wall = 0.0;
     let mut rows = Vec::new();
     let mut error = None;
     let mut record =
@@ -757,17 +800,27 @@ pub fn simulate_coupled(
                 run.vorticity_max = snap.vorticity_max();
             }
         };
+    let hold;
     let start = match resumed {
-        Some(step) => step,
+        Some(step) => {
+            hold = Hold::Resumed(step);
+            step
+        }
         None => {
             let th = Instant::now();
-            match run.flow.hold(plan.hold_steps) {
+            let held = run.flow.hold(plan.hold_steps);
+            let wall = th.elapsed().as_secs_f64();
+            hold = Hold::Ran {
+                steps: plan.hold_steps,
+                wall,
+                ok: held.is_ok(),
+            };
+            match held {
                 Ok(()) => {
-                    hold_wall = th.elapsed().as_secs_f64();
                     tracing::info!(
                         "wake developed: {} steps in {:.1} s",
                         plan.hold_steps,
-                        hold_wall
+                        wall
                     );
                     record(&mut run, sink, &mut error);
                     // The hold can be hours of a long run: keep it even if the run is
@@ -812,22 +865,15 @@ pub fn simulate_coupled(
     let loop_wall = tr_loop.elapsed().as_secs_f64();
     let wall_s = started.elapsed().as_secs_f64();
     let t_end = steps_done as f64 * dt;
-    let cells = plan.spec.cells() as f64;
-    let moved = steps_done - start;
-    let held = if start == 0 {
-        format!(
-            "held {:.2} MLUPS",
-            cells * plan.hold_steps as f64 / hold_wall.max(1e-9) / 1e6
-        )
-    } else {
-        format!("resumed at step {start}")
-    };
     tracing::info!(
-        "coupled: {} moving steps in {:.1} s ({:.2} MLUPS; {held}), {:.3} core-h per simulated second",
-        moved,
-        loop_wall,
-        cells * moved as f64 / loop_wall.max(1e-9) / 1e6,
-        loop_wall / (moved as f64 * dt).max(1e-12) * rayon::current_num_threads() as f64 / 3600.0
+        "{}",
+        throughput_line(
+            plan.spec.cells() as f64,
+            &hold,
+            (steps_done - start, loop_wall),
+            dt,
+            rayon::current_num_threads()
+        )
     );
     let summary = super::simulate::summarise(
         case,
@@ -848,4 +894,49 @@ pub fn simulate_coupled(
         summary,
         error,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn throughput_line_states_only_measured_rates() {
+        // Issue 18: a run whose flow diverged in its hold printed "0 moving steps in
+        // 0.0 s (0.00 MLUPS; held 33688228428000.00 MLUPS), 150.556 core-h per
+        // simulated second". A rate needs a completed interval of nonzero length.
+        let cells = 1.0e6;
+        let failed = Hold::Ran {
+            steps: 1900,
+            wall: 0.0,
+            ok: false,
+        };
+        let line = throughput_line(cells, &failed, (0, 0.0), 1e-4, 2);
+        assert!(
+            !line.contains("MLUPS") && !line.contains("core-h"),
+            "{line}"
+        );
+        assert!(line.contains("hold stopped"), "{line}");
+        // A finished run: 100 steps of 1e6 cells in 2 s is 50 MLUPS; 2 s wall for
+        // 100 × 1e-4 s simulated on 2 threads is 400 core-s = 0.111 core-h per
+        // simulated second; the hold's 500 steps in 1 s are 500 MLUPS.
+        let done = Hold::Ran {
+            steps: 500,
+            wall: 1.0,
+            ok: true,
+        };
+        let line = throughput_line(cells, &done, (100, 2.0), 1e-4, 2);
+        assert!(
+            line.contains("100 moving steps in 2.0 s (50.00 MLUPS")
+                && line.contains("0.111 core-h per simulated second")
+                && line.contains("held 500.00 MLUPS"),
+            "{line}"
+        );
+        // Resumed, then stopped in the first step: no rates, the resume point named.
+        let line = throughput_line(cells, &Hold::Resumed(40), (0, 0.3), 1e-4, 2);
+        assert!(
+            !line.contains("MLUPS") && !line.contains("core-h") && line.contains("step 40"),
+            "{line}"
+        );
+    }
 }

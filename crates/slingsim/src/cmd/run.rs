@@ -500,14 +500,14 @@ fn execute(
     let fmt =
         |v: Option<f64>, unit: &str| v.map_or("none".to_string(), |v| format!("{v:.3} {unit}"));
     println!(
-        "{}: mean trailing angle {}, NS→BS transition {}, max tension {:.3} N, {} steps in {:.3} s ({} real time) → {}",
+        "{}: mean trailing angle {}, NS→BS transition {}, max tension {:.3} N, {} steps in {:.3} s{} → {}",
         case.stem,
         fmt(s.mean_trailing_deg, "deg"),
         fmt(s.ns_bs_transition_s, "s"),
         s.max_tension_n,
         s.steps,
         s.wall_s,
-        real_time_factor(s.speed_vs_real_time),
+        real_time_factor(s.simulated_s, s.wall_s),
         out.display()
     );
     if let Some(e) = outcome.error {
@@ -516,14 +516,31 @@ fn execute(
     Ok(())
 }
 
-/// Simulated over wall time as people read it: "420× faster than" a quasi-steady run,
-/// "1/147 of" a coupled one (which a plain {:.0}× would print as 0×).
-fn real_time_factor(r: f64) -> String {
+/// Simulated over wall time as people read it: " (420× faster than real time)" for a
+/// quasi-steady run, " (1/147 of real time)" for a coupled one (which a plain {:.0}×
+/// would print as 0×); nothing when no time was simulated or measured.
+fn real_time_factor(simulated_s: f64, wall_s: f64) -> String {
+    if !(simulated_s > 0.0 && wall_s > 0.0) {
+        return String::new();
+    }
+    let r = simulated_s / wall_s;
     if r >= 1.0 {
-        format!("{r:.0}× faster than")
-    } else if r > 0.0 {
-        format!("1/{:.0} of", 1.0 / r)
+        format!(" ({r:.0}× faster than real time)")
     } else {
-        "— of".to_string()
+        format!(" (1/{:.0} of real time)", 1.0 / r)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::real_time_factor;
+
+    #[test]
+    fn real_time_factor_only_for_measured_intervals() {
+        assert_eq!(real_time_factor(10.0, 0.5), " (20× faster than real time)");
+        assert_eq!(real_time_factor(0.5, 73.5), " (1/147 of real time)");
+        // A run stopped before its first step simulated nothing: no rate.
+        assert_eq!(real_time_factor(0.0, 12.0), "");
+        assert_eq!(real_time_factor(1.0, 0.0), "");
     }
 }

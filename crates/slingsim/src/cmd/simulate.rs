@@ -322,6 +322,29 @@ mod tests {
     }
 
     #[test]
+    fn summary_after_a_failure_states_no_rate_for_an_empty_interval() {
+        // Issue 18: a run stopped before its first step reported rates from zero-length
+        // intervals. No simulated time (or no measured wall time): no rate, null in JSON.
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/conex-25mph.toml");
+        let case = Case::load(&path, &[]).expect("shipped case loads");
+        let series = RunSeries {
+            t: &[0.0],
+            trailing_deg: &[0.0],
+            folded_yaw_deg: &[0.0],
+        };
+        let stopped = Some("diverged".to_string());
+        let s = summarise(&case, &series, 3.7, 0, 0.0, 12.0, "lbm", stopped.clone());
+        assert_eq!(s.speed_vs_real_time, None);
+        let json = serde_json::to_value(&s).unwrap();
+        assert!(json["speed_vs_real_time"].is_null(), "{json}");
+        let s = summarise(&case, &series, 3.7, 10, 0.01, 0.0, "lbm", stopped);
+        assert_eq!(s.speed_vs_real_time, None);
+        let s = summarise(&case, &series, 3.7, 10, 0.5, 2.0, "lbm", None);
+        assert_eq!(s.speed_vs_real_time, Some(0.25));
+    }
+
+    #[test]
     fn conex_steps_and_observations_allocate_nothing_after_warm_up() {
         // The shipped quasi-steady CONEX case: live sling (4 legs) and live table aero at
         // every RK4 stage. After a few warm-up steps (buffers sized), 2000 steps and their
@@ -419,7 +442,7 @@ pub fn summarise(
         steps: steps_done,
         simulated_s: t_end,
         wall_s,
-        speed_vs_real_time: if wall_s > 0.0 { t_end / wall_s } else { f64::INFINITY },
+        speed_vs_real_time: (t_end > 0.0 && wall_s > 0.0).then(|| t_end / wall_s),
         scheme: case.step.scheme.name().to_string(),
         aero_model: aero_model.to_string(),
         stopped,

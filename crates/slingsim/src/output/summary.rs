@@ -37,8 +37,9 @@ pub struct Summary {
     pub simulated_s: f64,
     /// Wall-clock time of the time loop, s.
     pub wall_s: f64,
-    /// Simulated seconds per wall second.
-    pub speed_vs_real_time: f64,
+    /// Simulated seconds per wall second; null when no time was simulated or measured
+    /// (a run stopped before its first step has no rate).
+    pub speed_vs_real_time: Option<f64>,
     /// Integration scheme.
     pub scheme: String,
     /// Aerodynamic model.
