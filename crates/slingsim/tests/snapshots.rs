@@ -163,17 +163,8 @@ fn coupled_run_writes_snapshots_that_vtk_reads() {
         assert!(distinct.len() > 50, "{tag}: {} colours", distinct.len());
     }
 
-    let have_vtk = std::process::Command::new("python3")
-        .args(["-c", "import vtk, numpy"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !have_vtk {
-        println!(
-            "SKIPPED: VTK reader checks (python3 vtk/numpy not installed; .ci/run installs it)"
-        );
-        return;
-    }
+    // Fails, not skips, when the readers are missing (issue 18).
+    lbm::output::python_vtk("python3").unwrap_or_else(|e| panic!("{e}"));
     let out = std::process::Command::new("python3")
         .args(["-c", VTK_CHECK, snap.to_str().unwrap()])
         .output()

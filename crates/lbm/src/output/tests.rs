@@ -344,18 +344,11 @@ fn vorticity_on_periodic_axis_wraps_for_a_periodic_shear_wave() {
     }
 }
 
-/// Reads files with VTK's own XMLImageDataReader when python vtk is importable.
+/// Reads files with VTK's own XMLImageDataReader; fails when python3 cannot import vtk.
 #[test]
 fn vtk_reader_reads_written_files() {
-    let have = std::process::Command::new("python3")
-        .args(["-c", "import vtk"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !have {
-        eprintln!("skipped: python vtk not installed");
-        return;
-    }
+    // Fails, not skips, when the readers are missing (issue 18).
+    crate::output::python_vtk("python3").unwrap_or_else(|e| panic!("{e}"));
     let d = temp_dir("vtk");
     let (g, p, u) = sample();
     let fields = [Field::scalar("pressure", &p), Field::vector("velocity", &u)];

@@ -175,18 +175,11 @@ fn bad_surface_fields_are_refused() {
     ));
 }
 
-/// Reads files with VTK's own XMLPolyDataReader when python vtk is importable.
+/// Reads files with VTK's own XMLPolyDataReader; fails when python3 cannot import vtk.
 #[test]
 fn vtk_reader_reads_written_surfaces() {
-    let have = std::process::Command::new("python3")
-        .args(["-c", "import vtk"])
-        .output()
-        .map(|o| o.status.success())
-        .unwrap_or(false);
-    if !have {
-        eprintln!("skipped: python vtk not installed");
-        return;
-    }
+    // Fails, not skips, when the readers are missing (issue 18).
+    crate::output::python_vtk("python3").unwrap_or_else(|e| panic!("{e}"));
     let d = std::env::temp_dir().join(format!("lbm_vtp_test_{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     let (m, cp, tv) = sample();
