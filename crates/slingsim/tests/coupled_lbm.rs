@@ -79,3 +79,49 @@ fn coupled_lbm_runs_with_the_d3q27_cumulant() {
     println!("tiny coupled cumulant run: mean fx_aero = {mean:.3} N");
     assert!(mean < 0.0, "mean fx_aero = {mean} N");
 }
+
+#[test]
+fn sweep_of_a_coupled_case_runs_the_flow_at_each_point() {
+    // Issue 18: `sweep` on an `aero.model = "lbm"` case ran the quasi-steady loop
+    // with no aerodynamics (static tension 3.699 N, no trailing angle). Each point must
+    // be the coupled run itself: its max tension equals, bit for bit, that of `run` on
+    // the same case; the cost estimate comes first and each point logs its progress.
+    let case = cases().join("conex-25mph-lbm-quick.toml");
+    let dir = scratch("coupled-sweep");
+    let sets = [
+        TINY_COUPLED,
+        &[
+            "aero.hold_time=0.01",
+            "run.duration=0.01",
+            "run.output_every=0.001",
+        ],
+    ]
+    .concat();
+    let run = dir.join("run");
+    ok(run_with(&case, &run, &sets));
+    let out = dir.join("sweep");
+    let mut args = vec![
+        "sweep",
+        case.to_str().unwrap(),
+        "--speeds",
+        "25",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for s in &sets {
+        args.extend(["--set", s]);
+    }
+    let o = ok(slingsim(&args, &[("RUST_LOG", "info")]));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(stdout.contains("lbm cost:"), "{stdout}");
+    assert!(stderr.contains("point 1/1"), "{stderr}");
+    let text = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let k = header.iter().position(|h| *h == "max_tension_n").unwrap();
+    let row: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let swept: f64 = row[k].parse().unwrap();
+    let ran = summary(&run)["max_tension_n"].as_f64().unwrap();
+    assert_eq!(swept, ran, "sweep {swept} N, run {ran} N");
+}

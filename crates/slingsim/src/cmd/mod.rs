@@ -5,6 +5,7 @@ pub mod check;
 pub mod coupled;
 mod lbm_collision;
 pub mod loop_state;
+pub mod progress;
 pub mod run;
 pub mod simulate;
 pub mod static_sweep;

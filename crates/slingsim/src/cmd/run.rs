@@ -453,30 +453,8 @@ fn execute(
         bar.finish_and_clear();
         o
     } else {
-        // Plain log lines when not on a terminal: at most one per 10 % of the run and
-        // per 2 s of wall time, so short runs stay quiet.
-        let mut next = 0.1;
-        let started = std::time::Instant::now();
-        let mut last = 0.0;
-        super::coupled::simulate_any(
-            case,
-            &mut sink,
-            &opts,
-            &mut |f| {
-                let el = started.elapsed().as_secs_f64();
-                if f + 1e-12 >= next && el - last >= 2.0 {
-                    tracing::info!(
-                        "{:.0}% done, {:.1} s elapsed, ETA {:.1} s",
-                        f * 100.0,
-                        el,
-                        el * (1.0 - f) / f.max(1e-9)
-                    );
-                    last = el;
-                    next = (f * 10.0).floor() / 10.0 + 0.1;
-                }
-            },
-            resume,
-        )?
+        let mut log = super::progress::ProgressLog::new("");
+        super::coupled::simulate_any(case, &mut sink, &opts, &mut |f| log.update(f), resume)?
     };
     drop(sink);
     rows.extend(outcome.rows);

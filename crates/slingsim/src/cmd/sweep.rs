@@ -1,6 +1,7 @@
 //! `slingsim sweep CASE --speeds A:B:STEP [--param key.path=A:B:STEP ...] [--out DIR]`:
 //! one run per point of the cartesian product, in parallel (rayon, each run single
-//! threaded), writing `sweep.csv` and `sweep.png`. `--speeds` is in the case's own speed
+//! threaded; a coupled `aero.model = "lbm"` case one point at a time, each flow on all
+//! threads, after a cost estimate per point), writing `sweep.csv` and `sweep.png`. `--speeds` is in the case's own speed
 //! unit (`speed_mph` → mph, `speed_kn` → knots, `speed` or none → m/s).
 
 use std::path::{Path, PathBuf};
@@ -9,9 +10,11 @@ use anyhow::{bail, Context};
 use rayon::prelude::*;
 use toml::Value;
 
+use super::coupled::{simulate_any, FlowPlan};
+use super::progress::ProgressLog;
 use super::run::parse_overrides;
-use super::simulate::{simulate, Discard, SimOptions};
-use crate::case::{Case, CaseSource, Override};
+use super::simulate::{Discard, SimOptions};
+use crate::case::{AeroSpec, Case, CaseSource, Override};
 use crate::output::plots::{self, SweepSeries};
 use crate::output::sweep_table::{self, SweepRow};
 
@@ -99,18 +102,31 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             .collect();
     }
     let speed_key = format!("air.{}", unit.key());
-    let started = std::time::Instant::now();
-    let rows: Vec<SweepRow> = points
-        .par_iter()
+    let jobs: Vec<Point> = points
+        .into_iter()
         .map(|(speed, pv)| {
             let mut ov = base.clone();
-            ov.push(Override::new(&speed_key, number(*speed)));
-            for ((key, _), v) in params.iter().zip(pv) {
+            ov.push(Override::new(&speed_key, number(speed)));
+            for ((key, _), v) in params.iter().zip(&pv) {
                 ov.push(Override::new(key, number(*v)));
             }
-            run_point(&source, &ov, *speed, pv.clone())
+            Point {
+                speed,
+                params: pv,
+                overrides: ov,
+            }
         })
         .collect();
+    let started = std::time::Instant::now();
+    let rows: Vec<SweepRow> = if let AeroSpec::Lbm(_) = case0.file.aero {
+        // Each coupled point is a flow that already uses every thread (and much
+        // memory): one at a time, after the cost estimate of each.
+        sweep_coupled(&source, &jobs, unit.label())
+    } else {
+        jobs.par_iter()
+            .map(|p| run_point(&source, p, &mut |_| {}))
+            .collect()
+    };
     let wall = started.elapsed().as_secs_f64();
     let out = args
         .out
@@ -174,36 +190,83 @@ fn number(v: f64) -> Value {
     }
 }
 
-fn run_point(source: &CaseSource, ov: &[Override], speed: f64, params: Vec<f64>) -> SweepRow {
+/// One point of a sweep: its speed (case unit), swept values and the overrides that
+/// make its case.
+struct Point {
+    speed: f64,
+    params: Vec<f64>,
+    overrides: Vec<Override>,
+}
+
+/// Runs one point through the same time loop as `run` (the case's own aerodynamic
+/// model: quasi-steady or the coupled flow), dropping the history rows.
+fn run_point(source: &CaseSource, p: &Point, progress: &mut dyn FnMut(f64)) -> SweepRow {
     let failed = |e: String| SweepRow {
-        speed,
-        params: params.clone(),
+        speed: p.speed,
+        params: p.params.clone(),
         mean_trailing_deg: None,
         ns_bs_transition_s: None,
         max_tension_n: f64::NAN,
         error: Some(e),
     };
-    let case = match Case::from_source(source, ov) {
+    let case = match Case::from_source(source, &p.overrides) {
         Ok(c) => c,
         Err(e) => return failed(e.to_string()),
     };
-    let o = simulate(
-        &case,
-        &mut Discard,
-        &SimOptions {
-            keep_rows: false,
-            max_steps: None,
+    let opts = SimOptions {
+        keep_rows: false,
+        max_steps: None,
+    };
+    match simulate_any(&case, &mut Discard, &opts, progress, None) {
+        Ok(o) => SweepRow {
+            speed: p.speed,
+            params: p.params.clone(),
+            mean_trailing_deg: o.summary.mean_trailing_deg,
+            ns_bs_transition_s: o.summary.ns_bs_transition_s,
+            max_tension_n: o.summary.max_tension_n,
+            error: o.error,
         },
-        &mut |_| {},
-    );
-    SweepRow {
-        speed,
-        params,
-        mean_trailing_deg: o.summary.mean_trailing_deg,
-        ns_bs_transition_s: o.summary.ns_bs_transition_s,
-        max_tension_n: o.summary.max_tension_n,
-        error: o.error,
+        Err(e) => failed(format!("{e:#}")),
     }
+}
+
+/// The points of a coupled (`aero.model = "lbm"`) sweep, one after the other: first
+/// every point's `check`-style flow cost estimate (stdout), then each run with its
+/// progress logged.
+fn sweep_coupled(source: &CaseSource, jobs: &[Point], unit: &str) -> Vec<SweepRow> {
+    let n = jobs.len();
+    let label = |k: usize, p: &Point| format!("point {}/{n} (speed {} {unit})", k + 1, p.speed);
+    for (k, p) in jobs.iter().enumerate() {
+        println!("{}:", label(k, p));
+        let lines = Case::from_source(source, &p.overrides)
+            .map_err(anyhow::Error::from)
+            .and_then(|case| match &case.file.aero {
+                AeroSpec::Lbm(s) => FlowPlan::new(&case, s)?.report(&case, s),
+                _ => Ok(Vec::new()),
+            });
+        match lines {
+            Ok(lines) => lines.iter().for_each(|l| println!("{l}")),
+            Err(e) => println!("  cannot estimate: {e:#}"),
+        }
+    }
+    jobs.iter()
+        .enumerate()
+        .map(|(k, p)| {
+            let name = label(k, p);
+            tracing::info!("{name}: started");
+            let mut log = ProgressLog::new(&name);
+            let row = run_point(source, p, &mut |f| log.update(f));
+            match &row.error {
+                None => tracing::info!(
+                    "{name}: done in {:.1} s, max tension {:.3} N",
+                    log.elapsed(),
+                    row.max_tension_n
+                ),
+                Some(e) => tracing::warn!("{name}: failed after {:.1} s: {e}", log.elapsed()),
+            }
+            row
+        })
+        .collect()
 }
 
 /// One plot series per combination of the `--param` values, trailing angle vs speed.
