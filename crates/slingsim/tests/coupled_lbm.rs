@@ -125,3 +125,40 @@ fn sweep_of_a_coupled_case_runs_the_flow_at_each_point() {
     let ran = summary(&run)["max_tension_n"].as_f64().unwrap();
     assert_eq!(swept, ran, "sweep {swept} N, run {ran} N");
 }
+
+#[test]
+fn static_off_a_terminal_logs_progress_lines() {
+    // Issue 18: `static` with its stderr not a terminal printed nothing for minutes.
+    // Off a terminal (the test's pipe) it must log, per attitude, the flow times done,
+    // the current mean coefficients and an ETA, as `run` logs its progress.
+    let case = cases().join("conex-25mph-lbm-quick.toml");
+    let out = scratch("static-progress");
+    let mut args = vec![
+        "static",
+        case.to_str().unwrap(),
+        "--yaw",
+        "10",
+        "--max-flow-times",
+        "3",
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for s in TINY_COUPLED {
+        args.extend(["--set", s]);
+    }
+    let o = ok(slingsim(&args, &[("RUST_LOG", "info")]));
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    // The attitude's first report comes in the inlet ramp; its last one has the means.
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.contains("yaw 10 pitch 0") && l.contains("flow times done"))
+        .collect();
+    assert!(lines.len() >= 2, "progress lines:\n{stderr}");
+    let last = lines[lines.len() - 1];
+    assert!(
+        last.contains("3.0 of ≤ 3 flow times done")
+            && last.contains("(mean since the ramp)")
+            && last.contains("ETA"),
+        "{last}"
+    );
+}

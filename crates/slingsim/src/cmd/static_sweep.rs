@@ -237,13 +237,13 @@ const STEPS_PER_SAMPLE: u64 = 2;
 
 /// Holds `shape` fixed in `tunnel`'s flow and measures its time-averaged coefficients.
 /// Moments are about the shape's origin moved by `reference.centre_from_origin`.
-/// `progress(n)` is called with the steps run since the last call.
+/// `progress` is called every `stop.check_every` steps and at the end.
 pub fn measure(
     tunnel: &Tunnel,
     shape: &dyn Shape,
     reference: &Reference,
     stop: &StopRule,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &(dyn Fn(&Progress) + Sync),
 ) -> anyhow::Result<Measured> {
     let plan = &tunnel.plan;
     let s = &tunnel.settings;
@@ -287,7 +287,22 @@ struct Run<'a> {
     tunnel: &'a Tunnel<'a>,
     reference: &'a Reference,
     stop: &'a StopRule,
-    progress: &'a (dyn Fn(u64) + Sync),
+    progress: &'a (dyn Fn(&Progress) + Sync),
+}
+
+/// How far one held attitude has got, as [`measure`] reports it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Progress {
+    /// Flow steps run since the previous report.
+    pub new_steps: u64,
+    /// Flow steps run so far.
+    pub steps: u64,
+    /// Wall time of this attitude so far, s.
+    pub wall_s: f64,
+    /// Mean C_D, C_Y, C_N over the samples after the inlet ramp (None while ramping).
+    pub mean: Option<[f64; 3]>,
+    /// The attitude's last report: its flow has stopped.
+    pub last: bool,
 }
 
 /// C_D, C_Y, C_N samples.
@@ -307,6 +322,19 @@ impl Run<'_> {
         let mut pending: Option<[f64; 3]> = None;
         let mut steps = 0u64;
         let mut reported = 0u64;
+        let started = std::time::Instant::now();
+        let ramp_samples = (self.tunnel.ramp_steps / STEPS_PER_SAMPLE) as usize;
+        let report = |rec: &Record, steps: u64, reported: u64, last: bool| {
+            let mean = (rec.c[0].len() > ramp_samples)
+                .then(|| std::array::from_fn(|k| stats::mean_rms(&rec.c[k][ramp_samples..]).0));
+            (self.progress)(&Progress {
+                new_steps: steps - reported,
+                steps,
+                wall_s: started.elapsed().as_secs_f64(),
+                mean,
+                last,
+            });
+        };
         let (window, why) = loop {
             let ft = flow
                 .step()
@@ -322,7 +350,7 @@ impl Run<'_> {
                 }
             }
             if steps.is_multiple_of(self.stop.check_every) {
-                (self.progress)(steps - reported);
+                report(&rec, steps, reported, false);
                 reported = steps;
                 if steps >= self.stop.min_steps {
                     if let Some(done) = self.done(&rec) {
@@ -334,7 +362,7 @@ impl Run<'_> {
                 break (self.budget_window(&rec), Stop::Budget);
             }
         };
-        (self.progress)(steps - reported);
+        report(&rec, steps, reported, true);
         let avg = |k: usize| stats::mean_rms(&rec.c[k][window.start..window.end]);
         let (cd, cd_rms) = avg(0);
         let (cy, cy_rms) = avg(1);
@@ -435,7 +463,7 @@ pub fn sweep_attitudes(
     tunnel: &Tunnel,
     attitudes: &[Attitude],
     stop: &StopRule,
-    progress: &(dyn Fn(u64) + Sync),
+    progress: &(dyn Fn(&Attitude, &Progress) + Sync),
     finished: &(dyn Fn(&Attitude, &anyhow::Result<Measured>) + Sync),
 ) -> Vec<anyhow::Result<Measured>> {
     let reference = Reference::of_body(tunnel.case);
@@ -456,8 +484,11 @@ pub fn sweep_attitudes(
             .par_iter()
             .map(|a| {
                 let pose = tunnel.pose(a.yaw_deg, a.pitch_deg);
-                let res = body_shape(tunnel.case, pose)
-                    .and_then(|shape| measure(tunnel, shape.as_ref(), &reference, stop, progress));
+                let res = body_shape(tunnel.case, pose).and_then(|shape| {
+                    measure(tunnel, shape.as_ref(), &reference, stop, &|p| {
+                        progress(a, p)
+                    })
+                });
                 finished(a, &res);
                 res
             })
@@ -539,6 +570,38 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
         indicatif::ProgressBar::hidden()
     };
     let done = AtomicUsize::new(0);
+    // Off a terminal, log lines instead of the bar: each attitude's first and last
+    // reports, and between them at most one per LOG_EVERY_S of wall time.
+    let log_lines = bar.is_hidden();
+    let last_line: Mutex<Vec<Option<f64>>> = Mutex::new(vec![None; attitudes.len()]);
+    let ft = tunnel.flow_time_steps();
+    let on_progress = |a: &Attitude, p: &Progress| {
+        bar.inc(p.new_steps);
+        if !log_lines {
+            return;
+        }
+        let Some(i) = attitudes.iter().position(|x| x == a) else {
+            return;
+        };
+        {
+            let mut last = last_line.lock().unwrap_or_else(|e| e.into_inner());
+            if !p.last && last[i].is_some_and(|t| p.wall_s - t < LOG_EVERY_S) {
+                return;
+            }
+            last[i] = Some(p.wall_s);
+        }
+        tracing::info!(
+            "{}",
+            progress_line(
+                a,
+                p,
+                ft,
+                stop.max_steps,
+                done.load(Ordering::Relaxed),
+                attitudes.len()
+            )
+        );
+    };
     let started = std::time::Instant::now();
     let with_pitch = args.pitch.is_some();
     // Results as they go: static.csv is rewritten (atomically) after every attitude with
@@ -554,7 +617,7 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
             tracing::warn!("partial static.csv not written: {e}");
         }
     };
-    let results = sweep_attitudes(&tunnel, &attitudes, &stop, &|k| bar.inc(k), &|a, r| {
+    let results = sweep_attitudes(&tunnel, &attitudes, &stop, &on_progress, &|a, r| {
         let k = done.fetch_add(1, Ordering::Relaxed) + 1;
         if let Ok(m) = r {
             write_partial(a, m);
@@ -613,6 +676,46 @@ pub fn run(args: &StaticArgs) -> anyhow::Result<()> {
         out.display()
     );
     Ok(())
+}
+
+/// Wall seconds between two progress lines of one attitude in a log.
+const LOG_EVERY_S: f64 = 10.0;
+
+/// One log line of an attitude's progress: flow times done of its budget (`ft` steps
+/// per flow time, `budget` steps), the mean coefficients since the ramp, and the time
+/// left at its present rate if it runs to the budget (it stops earlier once its cycles
+/// are found).
+fn progress_line(
+    a: &Attitude,
+    p: &Progress,
+    ft: f64,
+    budget: u64,
+    finished: usize,
+    total: usize,
+) -> String {
+    let coefficients = match p.mean {
+        Some([cd, cy, cn]) => {
+            format!("C_D {cd:.4}, C_Y {cy:+.4}, C_N {cn:+.4} (mean since the ramp)")
+        }
+        None => "C_D, C_Y, C_N not yet (inlet ramp)".into(),
+    };
+    let eta = if p.steps > 0 && p.wall_s > 0.0 {
+        format!(
+            "ETA ≤ {:.0} s",
+            p.wall_s * budget.saturating_sub(p.steps) as f64 / p.steps as f64
+        )
+    } else {
+        "ETA unknown".into()
+    };
+    format!(
+        "yaw {} pitch {}: {:.1} of ≤ {:.0} flow times done ({} steps, {:.1} s), {coefficients}, {eta}; {finished} of {total} attitudes finished",
+        a.yaw_deg,
+        a.pitch_deg,
+        p.steps as f64 / ft,
+        budget as f64 / ft,
+        p.steps,
+        p.wall_s
+    )
 }
 
 fn case_title(case: &Case, u: &lbm::units::UnitSystem, n: [usize; 3]) -> String {

@@ -55,7 +55,7 @@ fn case(text: &str, overrides: &[&str]) -> Case {
     Case::from_source(&src, &ov).expect("valid test case")
 }
 
-fn no_progress(_: u64) {}
+fn no_progress(_: &Progress) {}
 
 fn sweep(case: &Case, yaws: &[f64], stop: impl Fn(&Tunnel) -> StopRule) -> Vec<Measured> {
     let tunnel = Tunnel::new(case).unwrap();
@@ -67,7 +67,7 @@ fn sweep(case: &Case, yaws: &[f64], stop: impl Fn(&Tunnel) -> StopRule) -> Vec<M
             pitch_deg: 0.0,
         })
         .collect();
-    sweep_attitudes(&tunnel, &att, &stop, &no_progress, &|_, _| {})
+    sweep_attitudes(&tunnel, &att, &stop, &|_, _| {}, &|_, _| {})
         .into_iter()
         .map(|r| r.unwrap())
         .collect()
