@@ -144,7 +144,7 @@ pub fn check(path: &Path, set: &[String]) -> anyhow::Result<()> {
             max_steps: Some(sample),
         },
         &mut |_| {},
-    );
+    )?;
     let per_step = o.summary.wall_s / sample.max(1) as f64;
     println!(
         "  run cost: {} s simulated, {} coupling steps ({} dynamics steps), ~{:.3} s wall estimated ({:.2} µs per step from {} sample steps), {} history rows",

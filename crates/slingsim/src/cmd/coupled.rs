@@ -13,13 +13,14 @@
 //! over `ramp_time`); t = 0 of the history is the release, where the integrator (and
 //! an Adams–Bashforth history) starts.
 //!
-//! The loop is a [`CoupledRun`] (all state between two coupling steps) stepped by
-//! `advance`; it checkpoints like the quasi-steady loop (docs/checkpoint.md, sections
-//! `coupled` and `flow.*`) and continues from one with `run --resume`, skipping the hold.
+//! The flow is the time loop's aerodynamic model, [`CoupledAero`], driven by the same
+//! loop as the quasi-steady runs ([`super::driver`]); its checkpoints add the flow
+//! (docs/checkpoint.md, sections `coupled` and `flow.*`) and `run --resume` continues
+//! from one, skipping the hold.
 
 use std::time::Instant;
 
-use dynamics::{BodyState, ForceModel, FrozenWrenches, Gravity, Integrator, RigidBody, Wrench};
+use dynamics::{BodyState, ForceModel, FrozenWrenches, Wrench};
 use lbm::boundary::{DomainBoundaries, FaceKind, Inlet, Profile, Sponge};
 use lbm::geometry::{GridSpec, Pose};
 use lbm::units::{memory_bytes, PopulationPrecision, UnitSystem};
@@ -29,13 +30,12 @@ use lbm::{
 };
 use nalgebra::{Matrix3, UnitQuaternion, Vector3};
 
+use super::driver::{drive, AeroModel, StepPlan};
 use super::lbm_collision::{lattice_of, with_collision, WithCollision};
-use super::loop_state::{CoupledCarry, CoupledView, COUPLED_SECTIONS_VERSION};
-use super::simulate::{LoopCarry, LoopView, Outcome, Resume, RowSink, SimOptions};
+use super::loop_state::{CoupledCarry, CoupledResume, CoupledView, COUPLED_SECTIONS_VERSION};
+use super::simulate::{Outcome, Resume, RowSink, SimOptions};
 use crate::case::lbm_settings::{CollisionName, LbmSettings, RefillName, Sides};
 use crate::case::{AeroSpec, Case};
-use crate::events;
-use crate::output::history::HistoryRow;
 use crate::output::snapshots::{FlowView, Snapshots};
 
 /// The flow domain and time steps a coupled case implies.
@@ -464,124 +464,145 @@ pub fn coupling_steps(case: &Case) -> anyhow::Result<Option<(f64, u64)>> {
     }
 }
 
-/// Runs any case: the coupled loop for `aero.model = "lbm"`, the quasi-steady loop
-/// ([`super::simulate::simulate`]) otherwise; both continue from `resume` when given.
-pub fn simulate_any(
-    case: &Case,
-    sink: &mut dyn RowSink,
-    opts: &SimOptions,
-    progress: &mut dyn FnMut(f64),
-    resume: Option<Resume>,
-) -> anyhow::Result<Outcome> {
-    match &case.file.aero {
-        AeroSpec::Lbm(s) => simulate_coupled(case, s, sink, opts, progress, resume),
-        _ => Ok(super::simulate::simulate_from(
-            case, sink, opts, progress, resume,
-        )),
-    }
-}
-
-/// A coupled run between two coupling steps: the flow, the dynamics and everything
-/// the summary needs. `step` coupling steps are done; the state is at t = step·dt.
-struct CoupledRun<'a> {
+/// The flow solver as the time loop's aerodynamic model: held while the wake
+/// develops, then stepped once per coupling step with the body where the dynamics put
+/// it; its wrench is held (frozen) over the dynamics sub-steps.
+pub struct CoupledAero<'a> {
     case: &'a Case,
     settings: &'a LbmSettings,
     plan: FlowPlan,
     flow: Box<dyn CoupledFlow>,
-    bodies: [RigidBody; 1],
-    states: [BodyState; 1],
-    integrator: Integrator,
-    gravity: Gravity,
-    upwind: f64,
     /// Lattice force of the last flow step (for the pair average).
     prev: Option<ForceTorque>,
-    /// The wrench that brought the body to its present state (body frame, N, N·m).
-    wrench: Wrench,
-    step: u64,
-    ts: Vec<f64>,
-    trailing: Vec<f64>,
-    folded: Vec<f64>,
-    max_tension: f64,
+    /// The body-frame wrench (N, N·m) of the last flow step, held over its sub-steps
+    /// and written in the history row it brought the body to.
+    frozen: FrozenWrenches,
+    snapshots: Option<Snapshots>,
     /// The snapshot PNGs' |ω| scale, 1/s, once chosen (carried by the checkpoint).
     vorticity_max: Option<f64>,
+    hold: Hold,
 }
 
-impl<'a> CoupledRun<'a> {
-    /// The run at the release (step 0), with the flow built but not yet held.
-    fn new(case: &'a Case, settings: &'a LbmSettings) -> anyhow::Result<Self> {
+impl<'a> CoupledAero<'a> {
+    /// The flow of `case` built, not yet held; snapshots into `output_dir` at the
+    /// case's `[output]` cadence (none without a folder).
+    pub fn new(
+        case: &'a Case,
+        settings: &'a LbmSettings,
+        output_dir: Option<&std::path::Path>,
+    ) -> anyhow::Result<Self> {
         let plan = FlowPlan::new(case, settings)?;
         let flow = case_with(case, settings, &plan)?;
-        Ok(CoupledRun {
+        let snapshots = match output_dir {
+            Some(dir) => Snapshots::new(dir, &case.file.output, plan.units.dt)?,
+            None => None,
+        };
+        Ok(CoupledAero {
             case,
             settings,
             plan,
             flow,
-            bodies: [case.body.clone()],
-            states: [case.initial],
-            integrator: Integrator::new(case.step.scheme, 1),
-            gravity: case.gravity(),
-            upwind: case.air.upwind_heading(),
             prev: None,
-            wrench: Wrench::zero(),
-            step: 0,
-            ts: Vec::new(),
-            trailing: Vec::new(),
-            folded: Vec::new(),
-            max_tension: 0.0,
+            frozen: FrozenWrenches(vec![Wrench::zero()]),
+            snapshots,
             vorticity_max: None,
+            hold: Hold::Ran {
+                steps: 0,
+                wall: 0.0,
+                ok: false,
+            },
         })
     }
 
-    fn time(&self) -> f64 {
-        self.step as f64 * self.plan.units.dt
+    /// The flow plan (grid, steps).
+    pub fn flow_plan(&self) -> &FlowPlan {
+        &self.plan
     }
 
-    /// Records the state at the present step (events series, maximum tension) and
-    /// returns its history row (with the wrench that brought it here).
-    fn observe(&mut self) -> HistoryRow {
-        let case = self.case;
-        let t = self.time();
-        let st = self.states[0];
-        let sus = case.suspension_world(t, &st);
-        let tr = events::trailing_deg(st.position_world.into(), sus.into());
-        let (yaw, pitch, roll) = st.euler_zyx();
-        self.ts.push(t);
-        self.trailing.push(tr);
-        self.folded
-            .push(events::folded_relative_yaw_deg(yaw, self.upwind));
-        let tensions: Vec<f64> = match case.sling.evaluate(t, std::slice::from_ref(&st)) {
-            Ok(out) => out.cables.iter().map(|c| c.tension).collect(),
-            Err(_) => vec![f64::NAN; case.sling.cable_count()],
-        };
-        self.max_tension = tensions.iter().copied().fold(self.max_tension, f64::max);
-        let q = st.attitude.quaternion();
-        HistoryRow {
-            t,
-            position_world: st.position_world.into(),
-            velocity_body: st.velocity_body.into(),
-            omega_body: st.omega_body.into(),
-            quaternion: [q.w, q.i, q.j, q.k],
-            euler_deg: [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
-            trailing_deg: tr,
-            force_aero_body: self.wrench.force_body.into(),
-            moment_aero_body: self.wrench.moment_body.into(),
-            tensions,
+    fn wrench(&self) -> Wrench {
+        self.frozen.0[0]
+    }
+}
+
+impl AeroModel for CoupledAero<'_> {
+    fn name(&self) -> &str {
+        "lbm"
+    }
+
+    fn plan(&self) -> StepPlan {
+        StepPlan {
+            dt: self.plan.units.dt,
+            substeps: self.plan.substeps,
+            run_steps: self.plan.run_steps,
         }
     }
 
-    /// One coupling step: the flow step from t to t + dt with the body at its state at
-    /// t, then the dynamics sub-steps under that frozen wrench. An error names the
-    /// coupling step and time (and, for a diverged flow, the lattice step and cell).
-    fn advance(&mut self) -> Result<(), String> {
-        let case = self.case;
-        let (n, t) = (self.step, self.time());
-        let st = self.states[0];
-        let ft = self.flow.moving_step(case, &self.plan, &st).map_err(|e| {
-            format!(
-                "flow solver stopped in coupling step {} (t = {t:.6} s): {e}",
-                n + 1
-            )
-        })?;
+    fn restore(&mut self, step: u64, coupled: Option<CoupledResume>) -> anyhow::Result<()> {
+        let Some(c) = coupled else {
+            anyhow::bail!(
+                "the checkpoint holds no flow field (it is not of a coupled run); restart the run"
+            );
+        };
+        // Every check before the flow is overwritten: a refused checkpoint leaves this
+        // run as built.
+        check_coupled_carry(&c.carry, &self.plan)?;
+        self.flow.restore(&c.state, &c.populations, &c.flags)?;
+        self.prev = c
+            .carry
+            .previous_force
+            .map(|[force, torque]| ForceTorque { force, torque });
+        self.frozen.0[0] = c.carry.wrench;
+        self.vorticity_max = c.carry.vorticity_max;
+        self.hold = Hold::Resumed(step);
+        let dt = self.plan.units.dt;
+        tracing::info!(
+            "flow restored at coupling step {step} (t = {} s)",
+            step as f64 * dt
+        );
+        // A resumed run's snapshots continue the stopped run's series and colour scale.
+        if let Some(snap) = self.snapshots.as_mut() {
+            snap.resume(step, dt, self.vorticity_max)?;
+        }
+        Ok(())
+    }
+
+    fn start(&mut self) -> Result<(), String> {
+        let steps = self.plan.hold_steps;
+        let th = Instant::now();
+        let held = self.flow.hold(steps);
+        let wall = th.elapsed().as_secs_f64();
+        self.hold = Hold::Ran {
+            steps,
+            wall,
+            ok: held.is_ok(),
+        };
+        match held {
+            Ok(()) => {
+                tracing::info!("wake developed: {steps} steps in {wall:.1} s");
+                Ok(())
+            }
+            Err(e) => Err(format!(
+                "flow solver stopped while the body was held (before the release, {steps} hold steps): {e:#}"
+            )),
+        }
+    }
+
+    fn checkpoint_after_start(&self) -> bool {
+        true
+    }
+
+    /// One flow step from t to t + dt with the body at its state at t; an error names
+    /// the coupling step and time (and, for a diverged flow, the lattice step and cell).
+    fn prepare_step(&mut self, step: u64, t: f64, st: &BodyState) -> Result<(), String> {
+        let ft = self
+            .flow
+            .moving_step(self.case, &self.plan, st)
+            .map_err(|e| {
+                format!(
+                    "flow solver stopped in coupling step {} (t = {t:.6} s): {e}",
+                    step + 1
+                )
+            })?;
         let avg = match (self.settings.average_pairs, self.prev) {
             (true, Some(p)) => ForceTorque {
                 force: std::array::from_fn(|a| 0.5 * (p.force[a] + ft.force[a])),
@@ -590,91 +611,75 @@ impl<'a> CoupledRun<'a> {
             _ => ft,
         };
         self.prev = Some(ft);
-        self.wrench = to_body(&avg, &self.plan.units, &st);
-        let frozen = FrozenWrenches(vec![self.wrench]);
-        let live: [&dyn ForceModel; 2] = [&self.gravity, &case.sling];
-        let h = self.plan.units.dt / f64::from(self.plan.substeps);
-        for k in 0..self.plan.substeps {
-            let tk = t + f64::from(k) * h;
-            self.integrator
-                .step(tk, h, &self.bodies, &mut self.states, &frozen, &live)
-                .map_err(|e| format!("diverged at t = {:.6} s: {e}", tk + h))?;
-        }
-        self.step = n + 1;
+        self.frozen.0[0] = to_body(&avg, &self.plan.units, st);
         Ok(())
     }
 
-    /// Offers a checkpoint of the run as it stands (after its step's row) to `sink`.
-    fn checkpoint(&mut self, sink: &mut dyn RowSink) -> Result<(), String> {
+    fn frozen(&self) -> &dyn ForceModel {
+        &self.frozen
+    }
+
+    fn live(&self) -> Option<&dyn ForceModel> {
+        None
+    }
+
+    fn row_loads(&self, _t: f64, _st: &BodyState) -> ([f64; 3], [f64; 3]) {
+        let w = self.wrench();
+        (w.force_body.into(), w.moment_body.into())
+    }
+
+    fn after_step(&mut self, step: u64, t: f64, st: &BodyState) -> Result<(), String> {
+        let Some(snap) = self
+            .snapshots
+            .as_mut()
+            .filter(|x| step.is_multiple_of(x.stride))
+        else {
+            return Ok(());
+        };
+        let written = self
+            .flow
+            .snapshot(self.case, &self.plan, st, (step, t), snap)
+            .map_err(|e| format!("cannot write the flow snapshot at t = {t:.6} s: {e:#}"));
+        self.vorticity_max = snap.vorticity_max();
+        written
+    }
+
+    fn checkpoint_part(&mut self, step: u64, t: f64) -> Result<Option<CoupledView<'_>>, String> {
         // A flow that is already diverging must not become the "last good" checkpoint.
         self.flow.check().map_err(|e| {
             format!(
-                "flow solver stopped at coupling step {} (t = {:.6} s), before its checkpoint: {e}",
-                self.step,
-                self.time()
+                "flow solver stopped at coupling step {step} (t = {t:.6} s), before its checkpoint: {e}"
             )
         })?;
         let state = self.flow.save_state();
         let flags = self.flow.flag_bytes();
-        let view = LoopView {
-            step: self.step,
-            time: self.time(),
-            carry: LoopCarry {
-                integrator: &self.integrator,
-                states: &self.states,
-                max_tension: self.max_tension,
+        Ok(Some(CoupledView {
+            carry: CoupledCarry {
+                version: COUPLED_SECTIONS_VERSION,
+                cells: self.plan.spec.n,
+                dt_flow: self.plan.units.dt,
+                substeps: self.plan.substeps,
+                previous_force: self.prev.map(|p| [p.force, p.torque]),
+                wrench: self.frozen.0[0],
+                vorticity_max: self.vorticity_max,
             },
-            ts: &self.ts,
-            trailing: &self.trailing,
-            folded: &self.folded,
-            coupled: Some(CoupledView {
-                carry: CoupledCarry {
-                    version: COUPLED_SECTIONS_VERSION,
-                    cells: self.plan.spec.n,
-                    dt_flow: self.plan.units.dt,
-                    substeps: self.plan.substeps,
-                    previous_force: self.prev.map(|p| [p.force, p.torque]),
-                    wrench: self.wrench,
-                    vorticity_max: self.vorticity_max,
-                },
-                state,
-                populations: self.flow.populations(),
-                flags,
-            }),
-        };
-        sink.checkpoint(&view)
-            .map_err(|e| format!("cannot write checkpoint: {e}"))
+            state,
+            populations: self.flow.populations(),
+            flags,
+        }))
     }
 
-    /// Continues from a checkpoint at `r.step` (replacing the hold).
-    fn restore(&mut self, r: Resume) -> anyhow::Result<()> {
-        let Some(c) = r.coupled else {
-            anyhow::bail!(
-                "the checkpoint holds no flow field (it is not of a coupled run); restart the run"
-            );
-        };
-        // Every check before the flow is overwritten: a refused checkpoint leaves this
-        // run as built.
-        check_coupled_carry(&c.carry, &self.plan)?;
-        let [state] = r.carry.states[..] else {
-            anyhow::bail!(
-                "the checkpoint holds {} body states, the case has 1; restart the run",
-                r.carry.states.len()
-            );
-        };
-        self.flow.restore(&c.state, &c.populations, &c.flags)?;
-        self.states = [state];
-        self.integrator = r.carry.integrator;
-        self.max_tension = r.carry.max_tension;
-        self.prev = c
-            .carry
-            .previous_force
-            .map(|[force, torque]| ForceTorque { force, torque });
-        self.wrench = c.carry.wrench;
-        self.vorticity_max = c.carry.vorticity_max;
-        self.step = r.step;
-        (self.ts, self.trailing, self.folded) = (r.ts, r.trailing, r.folded);
-        Ok(())
+    fn finish(&self, moved: u64, loop_wall: f64) {
+        tracing::info!(
+            "{}",
+            throughput_line(
+                self.plan.spec.cells() as f64,
+                &self.hold,
+                (moved, loop_wall),
+                self.plan.units.dt,
+                rayon::current_num_threads()
+            )
+        );
     }
 }
 
@@ -718,9 +723,9 @@ pub fn check_flow_state(state: &FlowState, plan: &FlowPlan, s: &LbmSettings) -> 
     Ok(())
 }
 
-/// Runs a coupled case: hold, release, the coupled loop (or, with `resume`, the loop
-/// from a checkpoint); history rows and checkpoints to `sink`. Returns the same
-/// [`Outcome`] as the quasi-steady loop, plus the flow's throughput in the log.
+/// Runs a coupled case through the time loop ([`drive`]): hold, release, the coupled
+/// steps (or, with `resume`, the steps from a checkpoint); history rows and
+/// checkpoints to `sink`, the flow's throughput in the log.
 pub fn simulate_coupled(
     case: &Case,
     s: &LbmSettings,
@@ -730,170 +735,19 @@ pub fn simulate_coupled(
     resume: Option<Resume>,
 ) -> anyhow::Result<Outcome> {
     let started = Instant::now();
-    let mut run = CoupledRun::new(case, s)?;
-    let plan = run.plan.clone();
-    let dt = plan.units.dt;
-    let n_steps = opts
-        .max_steps
-        .map_or(plan.run_steps, |m| m.min(plan.run_steps));
-    let stride = case.file.run.output_stride(dt);
-    let checkpoint_every = sink.checkpoint_every();
+    let mut aero = CoupledAero::new(case, s, sink.output_dir())?;
+    let plan = aero.flow_plan();
     tracing::info!(
         cells = plan.spec.cells(),
-        dt_flow = dt,
+        dt_flow = plan.units.dt,
         hold_steps = plan.hold_steps,
-        run_steps = n_steps,
+        run_steps = opts
+            .max_steps
+            .map_or(plan.run_steps, |m| m.min(plan.run_steps)),
         substeps = plan.substeps,
         "coupled lbm run"
     );
-    let mut snapshots = match sink.output_dir() {
-        Some(dir) => Snapshots::new(dir, &case.file.output, dt)?,
-        None => None,
-    };
-    // Restored before the recorder below takes the snapshot writer: a resumed run's
-    // writer continues the stopped run's series and colour scale.
-    let resumed = match resume {
-        Some(r) => {
-            run.restore(r)?;
-            tracing::info!(
-                "flow restored at coupling step {} (t = {} s)",
-                run.step,
-                run.time()
-            );
-            if let Some(snap) = snapshots.as_mut() {
-                snap.resume(run.step, dt, run.vorticity_max)?;
-            }
-            Some(run.step)
-        }
-        None => None,
-    };
-    let mut rows = Vec::new();
-    let mut error = None;
-    let mut record =
-        |run: &mut CoupledRun<'_>, sink: &mut dyn RowSink, error: &mut Option<String>| {
-            let n = run.step;
-            let row = run.observe();
-            if n.is_multiple_of(stride) || n == n_steps {
-                if let Some(bad) = row.values().position(|v| !v.is_finite()) {
-                    *error = Some(format!(
-                        "diverged at t = {:.6} s: history column {bad} is not finite",
-                        row.t
-                    ));
-                }
-                if let Err(e) = sink.row(&row) {
-                    *error = Some(format!("cannot write history: {e}"));
-                }
-                if opts.keep_rows {
-                    rows.push(row);
-                }
-            }
-            if let Some(snap) = snapshots
-                .as_mut()
-                .filter(|x| error.is_none() && n.is_multiple_of(x.stride))
-            {
-                let (t, st) = (run.time(), run.states[0]);
-                if let Err(e) = run.flow.snapshot(run.case, &run.plan, &st, (n, t), snap) {
-                    *error = Some(format!(
-                        "cannot write the flow snapshot at t = {t:.6} s: {e:#}"
-                    ));
-                }
-                run.vorticity_max = snap.vorticity_max();
-            }
-        };
-    let hold;
-    let start = match resumed {
-        Some(step) => {
-            hold = Hold::Resumed(step);
-            step
-        }
-        None => {
-            let th = Instant::now();
-            let held = run.flow.hold(plan.hold_steps);
-            let wall = th.elapsed().as_secs_f64();
-            hold = Hold::Ran {
-                steps: plan.hold_steps,
-                wall,
-                ok: held.is_ok(),
-            };
-            match held {
-                Ok(()) => {
-                    tracing::info!(
-                        "wake developed: {} steps in {:.1} s",
-                        plan.hold_steps,
-                        wall
-                    );
-                    record(&mut run, sink, &mut error);
-                    // The hold can be hours of a long run: keep it even if the run is
-                    // stopped before its first periodic checkpoint.
-                    if checkpoint_every > 0 && error.is_none() {
-                        if let Err(e) = run.checkpoint(sink) {
-                            error = Some(e);
-                        }
-                    }
-                }
-                // The summary and whatever was written still come out, as for a
-                // divergence after the release.
-                Err(e) => {
-                    error = Some(format!(
-                        "flow solver stopped while the body was held (before the release, {} hold steps): {e:#}",
-                        plan.hold_steps
-                    ))
-                }
-            }
-            0
-        }
-    };
-    let report_every = (n_steps / 200).max(1);
-    let tr_loop = Instant::now();
-    while run.step < n_steps && error.is_none() {
-        if let Err(e) = run.advance() {
-            error = Some(e);
-            break;
-        }
-        record(&mut run, sink, &mut error);
-        let n = run.step;
-        if checkpoint_every > 0 && error.is_none() && (n % checkpoint_every == 0 || n == n_steps) {
-            if let Err(e) = run.checkpoint(sink) {
-                error = Some(e);
-            }
-        }
-        if n % report_every == 0 {
-            progress(n as f64 / n_steps as f64);
-        }
-    }
-    let steps_done = run.step;
-    let loop_wall = tr_loop.elapsed().as_secs_f64();
-    let wall_s = started.elapsed().as_secs_f64();
-    let t_end = steps_done as f64 * dt;
-    tracing::info!(
-        "{}",
-        throughput_line(
-            plan.spec.cells() as f64,
-            &hold,
-            (steps_done - start, loop_wall),
-            dt,
-            rayon::current_num_threads()
-        )
-    );
-    let summary = super::simulate::summarise(
-        case,
-        &super::simulate::RunSeries {
-            t: &run.ts,
-            trailing_deg: &run.trailing,
-            folded_yaw_deg: &run.folded,
-        },
-        run.max_tension,
-        steps_done,
-        t_end,
-        wall_s,
-        "lbm",
-        error.clone(),
-    );
-    Ok(Outcome {
-        rows,
-        summary,
-        error,
-    })
+    drive(case, &mut aero, sink, opts, progress, resume, started)
 }
 
 #[cfg(test)]

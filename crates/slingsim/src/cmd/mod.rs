@@ -3,6 +3,7 @@
 pub mod bench;
 pub mod check;
 pub mod coupled;
+pub mod driver;
 mod lbm_collision;
 pub mod loop_state;
 pub mod progress;

@@ -443,7 +443,7 @@ fn execute(
             )
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
         );
-        let o = super::coupled::simulate_any(
+        let o = super::driver::simulate_any(
             case,
             &mut sink,
             &opts,
@@ -454,7 +454,7 @@ fn execute(
         o
     } else {
         let mut log = super::progress::ProgressLog::new("");
-        super::coupled::simulate_any(case, &mut sink, &opts, &mut |f| log.update(f), resume)?
+        super::driver::simulate_any(case, &mut sink, &opts, &mut |f| log.update(f), resume)?
     };
     drop(sink);
     rows.extend(outcome.rows);

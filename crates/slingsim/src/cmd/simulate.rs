@@ -1,12 +1,13 @@
-//! The time loop shared by `run`, `sweep` and `check`: gravity, sling and aerodynamics
-//! as the live force family, the dynamics integrator with sub-steps, per-step events,
-//! history rows at the output cadence.
+//! What every run produces (rows to a [`RowSink`], an [`Outcome`], the [`Summary`] by
+//! one rule) and the quasi-steady aerodynamic model of the shared time loop
+//! ([`super::driver`]).
 
 use std::time::Instant;
 
-use cables::SlingOutput;
-use dynamics::{BodyState, ForceModel, Integrator, NoForce};
+use dynamics::{BodyState, ForceModel, NoForce};
 
+use super::driver::{drive, AeroModel, StepPlan};
+use super::loop_state::CoupledResume;
 pub use super::loop_state::{LoopCarry, LoopView, Resume};
 use crate::case::aero_force::{as_arrays, AeroForce};
 use crate::case::Case;
@@ -62,225 +63,87 @@ pub struct SimOptions {
     pub max_steps: Option<u64>,
 }
 
-/// Runs `case`, handing each output row to `sink` and reporting progress (fraction
-/// done, 0–1) every few hundred steps.
+/// Runs a quasi-steady `case` through the time loop ([`drive`]), handing each output
+/// row to `sink` and reporting progress (fraction done, 0–1) about 200 times.
 pub fn simulate(
     case: &Case,
     sink: &mut dyn RowSink,
     opts: &SimOptions,
     progress: &mut dyn FnMut(f64),
-) -> Outcome {
+) -> anyhow::Result<Outcome> {
     simulate_from(case, sink, opts, progress, None)
 }
 
 /// As [`simulate`], continuing from `resume` (a checkpoint) when given: no row for
-/// t = 0 is written, the loop goes on at step `resume.step + 1`.
+/// its step is written again, the loop goes on at step `resume.step + 1`.
 pub fn simulate_from(
     case: &Case,
     sink: &mut dyn RowSink,
     opts: &SimOptions,
     progress: &mut dyn FnMut(f64),
     resume: Option<Resume>,
-) -> Outcome {
+) -> anyhow::Result<Outcome> {
     let started = Instant::now();
-    let dt = case.step.dt;
-    let substeps = case.step.substeps.max(1);
-    let h = dt / f64::from(substeps);
-    let n_steps = opts
-        .max_steps
-        .map_or(case.file.run.steps(dt), |m| m.min(case.file.run.steps(dt)));
-    let stride = case.file.run.output_stride(dt);
-    let bodies = [case.body.clone()];
-    let mut states = [case.initial];
-    let mut integrator = Integrator::new(case.step.scheme, 1);
-    let start = resume.as_ref().map_or(0, |r| r.step);
-    let gravity = case.gravity();
-    let aero = AeroForce {
-        model: &*case.aero,
-        air: case.air,
-    };
-    // The quasi-steady model is a table look-up, so it is evaluated live (every stage),
-    // like gravity and the cables; a flow solver would be the frozen family instead.
-    let live: [&dyn ForceModel; 3] = [&gravity, &case.sling, &aero];
-    let upwind = case.air.upwind_heading();
-
-    let cap = n_steps as usize + 1;
-    let mut ts = Vec::with_capacity(cap);
-    let mut trailing = Vec::with_capacity(cap);
-    let mut folded = Vec::with_capacity(cap);
-    let mut rows = Vec::new();
-    let mut max_tension = 0.0f64;
-    let mut error = None;
-    if let Some(r) = resume {
-        if let [s] = r.carry.states[..] {
-            states = [s];
-        }
-        integrator = r.carry.integrator;
-        max_tension = r.carry.max_tension;
-        (ts, trailing, folded) = (r.ts, r.trailing, r.folded);
-        // Keep the loop free of per-step allocations after a resume too.
-        for v in [&mut ts, &mut trailing, &mut folded] {
-            v.reserve(cap.saturating_sub(v.len()));
-        }
-    }
-    let checkpoint_every = sink.checkpoint_every();
-
-    // Reused by every step's observation, so the time loop allocates only for history
-    // rows (at the output cadence), never per step.
-    let mut sling_out = SlingOutput {
-        wrenches: Vec::new(),
-        cables: Vec::new(),
-        apex: None,
-        potential_energy: 0.0,
-    };
-    let mut tensions: Vec<f64> = Vec::with_capacity(case.sling.cable_count());
-    // Records the per-step series and fills `tensions`; returns the trailing angle.
-    let mut observe = |t: f64,
-                       s: &BodyState,
-                       ts: &mut Vec<f64>,
-                       trailing: &mut Vec<f64>,
-                       folded: &mut Vec<f64>,
-                       tensions: &mut Vec<f64>|
-     -> f64 {
-        let sus = case.suspension_world(t, s);
-        let tr = events::trailing_deg(s.position_world.into(), sus.into());
-        let (yaw, _, _) = s.euler_zyx();
-        ts.push(t);
-        trailing.push(tr);
-        folded.push(events::folded_relative_yaw_deg(yaw, upwind));
-        // Evaluation fails only for a body-count mismatch, excluded when the case was
-        // built; NaN tensions would then show in the history rather than be hidden.
-        tensions.clear();
-        match case
-            .sling
-            .evaluate_into(t, std::slice::from_ref(s), &mut sling_out)
-        {
-            Ok(()) => tensions.extend(sling_out.cables.iter().map(|c| c.tension)),
-            Err(_) => tensions.resize(case.sling.cable_count(), f64::NAN),
-        }
-        tr
-    };
-    let make_row = |t: f64, s: &BodyState, tr: f64, tensions: Vec<f64>| -> HistoryRow {
-        let (yaw, pitch, roll) = s.euler_zyx();
-        let q = s.attitude.quaternion();
-        let (f, m) = as_arrays(&aero.loads(t, s));
-        HistoryRow {
-            t,
-            position_world: s.position_world.into(),
-            velocity_body: s.velocity_body.into(),
-            omega_body: s.omega_body.into(),
-            quaternion: [q.w, q.i, q.j, q.k],
-            euler_deg: [roll.to_degrees(), pitch.to_degrees(), yaw.to_degrees()],
-            trailing_deg: tr,
-            force_aero_body: f,
-            moment_aero_body: m,
-            tensions,
-        }
-    };
-
-    if start == 0 {
-        let tr0 = observe(
-            0.0,
-            &states[0],
-            &mut ts,
-            &mut trailing,
-            &mut folded,
-            &mut tensions,
-        );
-        max_tension = tensions.iter().copied().fold(max_tension, f64::max);
-        let row0 = make_row(0.0, &states[0], tr0, tensions.clone());
-        if let Err(e) = sink.row(&row0) {
-            error = Some(format!("cannot write history: {e}"));
-        }
-        if opts.keep_rows {
-            rows.push(row0);
-        }
-    }
-    let report_every = (n_steps / 200).max(1);
-    let mut steps_done = start;
-    'outer: for n in start + 1..=n_steps {
-        if error.is_some() {
-            break;
-        }
-        let t_start = (n - 1) as f64 * dt;
-        for k in 0..substeps {
-            let t = t_start + f64::from(k) * h;
-            if let Err(e) = integrator.step(t, h, &bodies, &mut states, &NoForce, &live) {
-                error = Some(format!("diverged at t = {:.6} s: {e}", t + h));
-                break 'outer;
-            }
-        }
-        steps_done = n;
-        // Time from the step count, not by accumulation, so it is exact and repeatable.
-        let t = n as f64 * dt;
-        let tr = observe(
-            t,
-            &states[0],
-            &mut ts,
-            &mut trailing,
-            &mut folded,
-            &mut tensions,
-        );
-        max_tension = tensions.iter().copied().fold(max_tension, f64::max);
-        if n % stride == 0 || n == n_steps {
-            let row = make_row(t, &states[0], tr, tensions.clone());
-            if let Some(bad) = row.values().position(|v| !v.is_finite()) {
-                let names = crate::output::history::header(row.tensions.len());
-                error = Some(format!(
-                    "diverged at t = {t:.6} s: {} = {} is not finite",
-                    names[bad],
-                    row.values().nth(bad).unwrap_or(f64::NAN)
-                ));
-            }
-            if let Err(e) = sink.row(&row) {
-                error = Some(format!("cannot write history: {e}"));
-            }
-            if opts.keep_rows {
-                rows.push(row);
-            }
-        }
-        if checkpoint_every > 0 && error.is_none() && (n % checkpoint_every == 0 || n == n_steps) {
-            let view = LoopView {
-                step: n,
-                time: t,
-                carry: LoopCarry {
-                    integrator: &integrator,
-                    states: &states,
-                    max_tension,
-                },
-                ts: &ts,
-                trailing: &trailing,
-                folded: &folded,
-                coupled: None,
-            };
-            if let Err(e) = sink.checkpoint(&view) {
-                error = Some(format!("cannot write checkpoint: {e}"));
-            }
-        }
-        if n % report_every == 0 {
-            progress(n as f64 / n_steps as f64);
-        }
-    }
-    let wall_s = started.elapsed().as_secs_f64();
-    let t_end = steps_done as f64 * dt;
-    let summary = summarise(
+    drive(
         case,
-        &RunSeries {
-            t: &ts,
-            trailing_deg: &trailing,
-            folded_yaw_deg: &folded,
-        },
-        max_tension,
-        steps_done,
-        t_end,
-        wall_s,
-        case.aero.name(),
-        error.clone(),
-    );
-    Outcome {
-        rows,
-        summary,
-        error,
+        &mut QuasiSteady::new(case),
+        sink,
+        opts,
+        progress,
+        resume,
+        started,
+    )
+}
+
+/// The quasi-steady model as the time loop's aerodynamics: the case's table look-up,
+/// evaluated live at every integrator stage like gravity and the cables.
+pub struct QuasiSteady<'a> {
+    case: &'a Case,
+    aero: AeroForce<'a>,
+}
+
+impl<'a> QuasiSteady<'a> {
+    /// The model of `case` (its `aero` table and air).
+    pub fn new(case: &'a Case) -> Self {
+        QuasiSteady {
+            case,
+            aero: AeroForce {
+                model: &*case.aero,
+                air: case.air,
+            },
+        }
+    }
+}
+
+impl AeroModel for QuasiSteady<'_> {
+    fn name(&self) -> &str {
+        self.case.aero.name()
+    }
+
+    fn plan(&self) -> StepPlan {
+        let dt = self.case.step.dt;
+        StepPlan {
+            dt,
+            substeps: self.case.step.substeps,
+            run_steps: self.case.file.run.steps(dt),
+        }
+    }
+
+    fn restore(&mut self, _step: u64, _coupled: Option<CoupledResume>) -> anyhow::Result<()> {
+        // Nothing beyond the dynamics: a table has no state.
+        Ok(())
+    }
+
+    fn frozen(&self) -> &dyn ForceModel {
+        &NoForce
+    }
+
+    fn live(&self) -> Option<&dyn ForceModel> {
+        Some(&self.aero)
+    }
+
+    fn row_loads(&self, t: f64, state: &BodyState) -> ([f64; 3], [f64; 3]) {
+        as_arrays(&self.aero.loads(t, state))
     }
 }
 
@@ -289,6 +152,8 @@ mod tests {
     //! The time loop's per-step work must not allocate: a counting global allocator (for
     //! this test binary only) counts allocations made by the current thread.
     use super::*;
+    use cables::SlingOutput;
+    use dynamics::Integrator;
     use std::alloc::{GlobalAlloc, Layout, System};
     use std::cell::Cell;
 
@@ -342,6 +207,33 @@ mod tests {
         assert_eq!(s.speed_vs_real_time, None);
         let s = summarise(&case, &series, 3.7, 10, 0.5, 2.0, "lbm", None);
         assert_eq!(s.speed_vs_real_time, Some(0.25));
+    }
+
+    #[test]
+    fn the_shared_time_loop_allocates_nothing_per_step() {
+        // The driver itself (observe, events series, rows, checkpoints off): 1000 and
+        // 3000 steps of the shipped quasi-steady case with one history row at the end
+        // must make the same number of allocations. One per step (the coupled loop's
+        // old Vec-returning sling evaluation) adds 2000 and fails it.
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/conex-25mph.toml");
+        let ov = [crate::case::Override::parse("run.output_every=1000").unwrap()];
+        let case = Case::load(&path, &ov).expect("shipped case loads");
+        let count = |steps: u64| {
+            let opts = SimOptions {
+                keep_rows: false,
+                max_steps: Some(steps),
+            };
+            let before = allocations();
+            let o = simulate(&case, &mut Discard, &opts, &mut |_| {}).expect("runs");
+            assert_eq!((o.summary.steps, o.error), (steps, None));
+            allocations() - before
+        };
+        let (short, long) = (count(1000), count(3000));
+        assert_eq!(
+            short, long,
+            "{short} allocations in 1000 steps, {long} in 3000"
+        );
     }
 
     #[test]

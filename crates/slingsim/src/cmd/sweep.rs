@@ -10,7 +10,8 @@ use anyhow::{bail, Context};
 use rayon::prelude::*;
 use toml::Value;
 
-use super::coupled::{simulate_any, FlowPlan};
+use super::coupled::FlowPlan;
+use super::driver::simulate_any;
 use super::progress::ProgressLog;
 use super::run::parse_overrides;
 use super::simulate::{Discard, SimOptions};
