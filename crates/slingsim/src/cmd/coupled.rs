@@ -2,9 +2,7 @@
 //! the moving load gives, once per flow step, the frozen aerodynamic wrench; gravity
 //! and the sling are the live family; the dynamics sub-cycles inside the flow step.
 //!
-//! Frames: the lattice ("grid world" G, m) is W turned by 180° about y_W:
-//! x_G = −x_W (downstream, the inlet at the −x_G face), y_G = y_W, z_G = −z_W (up).
-//! The rotation is its own inverse, so the same matrix maps G back to W.
+//! Frames: the lattice frame G is W turned by 180° about y_W ([`crate::frames`]).
 //!
 //! Time: the flow step dt_f = u_lat dx/U comes from the unit system; the dynamics step
 //! is dt_f/n with n the smallest whole number keeping it ≤ `integrator.dt /
@@ -28,7 +26,7 @@ use lbm::{
     Collision, FlowCase, FlowShape, FlowState, ForceTorque, Grid, Lattice, MacroFields, MovingBody,
     Obstacle, Refill, Storage,
 };
-use nalgebra::{Matrix3, UnitQuaternion, Vector3};
+use nalgebra::Vector3;
 
 use super::driver::{drive, AeroModel, StepPlan};
 use super::lbm_collision::{lattice_of, with_collision, WithCollision};
@@ -36,6 +34,7 @@ use super::loop_state::{CoupledCarry, CoupledResume, CoupledView, COUPLED_SECTIO
 use super::simulate::{Outcome, Resume, RowSink, SimOptions};
 use crate::case::lbm_settings::{CollisionName, LbmSettings, RefillName, Sides};
 use crate::case::{AeroSpec, Case};
+use crate::frames::{q_gw, r_gw};
 use crate::output::snapshots::{FlowView, Snapshots};
 
 /// The flow domain and time steps a coupled case implies.
@@ -55,15 +54,6 @@ pub struct FlowPlan {
     pub substeps: u32,
     /// Population and flag memory, bytes.
     pub memory_bytes: u64,
-}
-
-/// W → G (and G → W): the 180° turn about y.
-fn r_gw() -> Matrix3<f64> {
-    Matrix3::from_diagonal(&Vector3::new(-1.0, 1.0, -1.0))
-}
-
-fn q_gw() -> UnitQuaternion<f64> {
-    UnitQuaternion::from_axis_angle(&Vector3::y_axis(), std::f64::consts::PI)
 }
 
 impl FlowPlan {

@@ -4,7 +4,7 @@
 //! start-up transient and written as `static.csv` (the aero crate's table format,
 //! CONVENTIONS.md) and `static.png`. Design and measured numbers: docs/static.md.
 //!
-//! Frames: the lattice G is W turned 180° about y (cmd/coupled.rs): the air moves
+//! Frames: the lattice G is W turned 180° about y ([`crate::frames`]): the air moves
 //! along +x_G = −x_W. Drag D = F·(−x_W) = F_x,G, side force Y = F·y_W = F_y,G, yaw
 //! moment N = M·z_W = −M_z,G about the body's centre. C_D = D/(q∞S), C_Y = Y/(q∞S),
 //! C_N = N/(q∞Sℓ), all formed in lattice units (ρ₀ = 1, q∞ = ½u_lat², S and ℓ in

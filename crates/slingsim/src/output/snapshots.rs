@@ -19,7 +19,7 @@
 //! step after the release, six digits. Every file is written atomically
 //! ([`lbm::output::write_atomic`]).
 //!
-//! Frames: the lattice frame G of `cmd/coupled.rs` is W turned 180° about y_W
+//! Frames: the lattice frame G ([`crate::frames`]) is W turned 180° about y_W
 //! (x_G = −x_W, z_G = −z_W). The `.vti`/`.vtp` files are in W, as every output
 //! (CONVENTIONS): node order reversed along x and z, vector x and z components
 //! negated. The PNG is drawn in G's axes (downstream to the right, up upwards), which
@@ -41,6 +41,7 @@ use nalgebra::Vector3;
 use crate::case::body::BodyGeometry;
 use crate::case::output_spec::OutputSpec;
 use crate::field_plot::{percentile_range, write_field_png, FieldPlane, FieldStyle};
+use crate::frames::turn;
 
 /// Folder of the snapshots inside the run's output folder.
 pub const SNAPSHOT_DIR: &str = "snapshots";
@@ -126,7 +127,7 @@ fn world_image(
                         ]);
                         let s = &f.data[c * g..c * g + c];
                         if f.vector {
-                            v.extend_from_slice(&[-s[0], s[1], -s[2]]);
+                            v.extend_from_slice(&turn([s[0], s[1], s[2]]));
                         } else {
                             v.extend_from_slice(s);
                         }
@@ -207,10 +208,7 @@ fn reference_pressure(spec: &GridSpec, p: &[f32], fluid: &[bool]) -> f64 {
 
 /// Turns a G-frame surface into W (a proper rotation: winding and outwardness kept).
 fn surface_to_world(mut s: SurfaceMesh) -> SurfaceMesh {
-    let flip = |p: &mut [f64; 3]| {
-        p[0] = -p[0];
-        p[2] = -p[2];
-    };
+    let flip = |p: &mut [f64; 3]| *p = turn(*p);
     s.points.iter_mut().for_each(flip);
     s.normals.iter_mut().for_each(flip);
     s
@@ -634,7 +632,7 @@ mod tests {
             let (w, data) = world_image(&g, &r, &named).unwrap();
             for idx in 0..w.cells() {
                 let pw = w.position(w.coords(idx).map(|c| c as i64));
-                let pg = Vector3::new(-pw.x, pw.y, -pw.z);
+                let pg = Vector3::from(turn([pw.x, pw.y, pw.z]));
                 let want = pg.x + 10.0 * pg.y + 100.0 * pg.z;
                 // f32 of values below 1e3: 1e-4 is a few ulps.
                 assert!((data[0][idx] as f64 - want).abs() < 1e-4, "{plane:?} {idx}");
