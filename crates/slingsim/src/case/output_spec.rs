@@ -41,15 +41,20 @@ fn d_true() -> bool {
     true
 }
 
-/// `[output]` of a case. Snapshots are off unless `snapshot_every > 0`.
+/// Interval between the flow snapshots of a coupled run when the case names none, s:
+/// a few pictures a second show the wake without extra flags.
+pub const DEFAULT_SNAPSHOT_EVERY_S: f64 = 0.25;
+
+/// `[output]` of a case. A coupled run writes snapshots every
+/// [`DEFAULT_SNAPSHOT_EVERY_S`] unless `snapshot_every` says otherwise (0: none).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OutputSpec {
     /// Interval between flow snapshots, s of simulated time after the release
-    /// (rounded to whole flow steps, at least one); 0 (default): none. Only for
-    /// `aero.model = "lbm"`.
+    /// (rounded to whole flow steps, at least one); 0: none; absent:
+    /// [`DEFAULT_SNAPSHOT_EVERY_S`]. Only for `aero.model = "lbm"`.
     #[serde(default)]
-    pub snapshot_every: f64,
+    pub snapshot_every: Option<f64>,
     /// Plane written every snapshot (`.vti` and a `.png` of |ω|); default `"y"`.
     #[serde(default)]
     pub snapshot_plane: SnapshotPlane,
@@ -68,7 +73,7 @@ pub struct OutputSpec {
 impl Default for OutputSpec {
     fn default() -> Self {
         Self {
-            snapshot_every: 0.0,
+            snapshot_every: None,
             snapshot_plane: SnapshotPlane::Y,
             snapshot_whole: false,
             snapshot_surface: true,
@@ -78,22 +83,30 @@ impl Default for OutputSpec {
 }
 
 impl OutputSpec {
-    /// Whether snapshots are on.
+    /// The interval between snapshots of a coupled run, s (0: none).
+    pub fn every(&self) -> f64 {
+        self.snapshot_every.unwrap_or(DEFAULT_SNAPSHOT_EVERY_S)
+    }
+
+    /// Whether a coupled run writes snapshots.
     pub fn snapshots(&self) -> bool {
-        self.snapshot_every > 0.0
+        self.every() > 0.0
     }
 
     /// Every problem with the section; `coupled` says whether the case runs the flow
     /// solver (`aero.model = "lbm"`), whose field the snapshots show. The flow step the
     /// cadence is rounded to is known only to the coupled run, which checks it there.
     pub fn problems(&self, coupled: bool, out: &mut Vec<Problem>) {
-        let every = self.snapshot_every;
+        // Only a named interval is a problem for a quasi-steady case: the default is
+        // the coupled runs'.
+        let every = self.every();
+        let named = self.snapshot_every.is_some();
         if !(every.is_finite() && every >= 0.0) {
             out.push(Problem::new(
                 "output.snapshot_every",
                 format!("must be a time ≥ 0 in s (0 turns snapshots off), got {every}"),
             ));
-        } else if every > 0.0 && !coupled {
+        } else if every > 0.0 && named && !coupled {
             out.push(Problem::new(
                 "output.snapshot_every",
                 format!(
@@ -119,16 +132,16 @@ impl OutputSpec {
         if !self.snapshots() {
             return Ok(0);
         }
-        if self.snapshot_every < dt * (1.0 - 1e-9) {
+        let every = self.every();
+        if every < dt * (1.0 - 1e-9) {
             return Err(Problem::new(
                 "output.snapshot_every",
                 format!(
-                    "{} s is shorter than the flow step dt = {dt:.4e} s of this lbm case; use at least dt, or 0 for none",
-                    self.snapshot_every
+                    "{every} s is shorter than the flow step dt = {dt:.4e} s of this lbm case; use at least dt, or 0 for none"
                 ),
             ));
         }
-        Ok((self.snapshot_every / dt).round().max(1.0) as u64)
+        Ok((every / dt).round().max(1.0) as u64)
     }
 }
 
@@ -137,11 +150,19 @@ mod tests {
     use super::*;
 
     #[test]
-    fn defaults_are_off_plane_y_surface_on() {
+    fn defaults_are_every_quarter_second_plane_y_surface_on() {
         let o: OutputSpec = toml::from_str("").unwrap();
         assert_eq!(o, OutputSpec::default());
-        assert!(!o.snapshots());
-        assert_eq!(o.snapshot_stride(1e-4).unwrap(), 0);
+        assert!(o.snapshots());
+        // 0.25 s at 1e-4 s flow steps.
+        assert_eq!(o.snapshot_stride(1e-4).unwrap(), 2500);
+        // The default is no problem for a quasi-steady case; 0 turns them off.
+        let mut p = Vec::new();
+        o.problems(false, &mut p);
+        assert!(p.is_empty(), "{p:?}");
+        let off: OutputSpec = toml::from_str("snapshot_every = 0").unwrap();
+        assert!(!off.snapshots());
+        assert_eq!(off.snapshot_stride(1e-4).unwrap(), 0);
         let o: OutputSpec =
             toml::from_str("snapshot_every = 0.05\nsnapshot_plane = \"z\"").unwrap();
         assert_eq!(o.snapshot_plane.axis(), 2);
@@ -159,7 +180,7 @@ mod tests {
         };
         for bad in [-1.0, f64::NAN, f64::INFINITY] {
             let o = OutputSpec {
-                snapshot_every: bad,
+                snapshot_every: Some(bad),
                 ..OutputSpec::default()
             };
             let p = named(&o, true);
@@ -167,7 +188,7 @@ mod tests {
             assert_eq!(p[0].field, "output.snapshot_every");
         }
         let on = OutputSpec {
-            snapshot_every: 0.05,
+            snapshot_every: Some(0.05),
             ..OutputSpec::default()
         };
         assert!(named(&on, true).is_empty());

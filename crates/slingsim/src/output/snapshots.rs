@@ -309,7 +309,7 @@ impl Snapshots {
             .map_err(|p| anyhow::anyhow!("{p}"))?;
         if stride == 0 {
             return Ok(vec![
-                "  snapshots: none (set output.snapshot_every, s, for flow pictures)".into(),
+                "  snapshots: none (output.snapshot_every = 0; a time in s turns them on)".into(),
             ]);
         }
         let count = run_steps / stride + 1;
