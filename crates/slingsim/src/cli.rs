@@ -40,6 +40,9 @@ pub enum Command {
     /// Flow-solver throughput (MLUPS) against this machine's measured bandwidth:
     /// bench.json, bench.png.
     Bench(cmd::bench::BenchArgs),
+    /// Safe airspeed envelope: trim, linear modes and time-domain checks per speed (and
+    /// parameter value) against [limits]: envelope.csv, envelope.png, the safe speed.
+    Envelope(cmd::envelope::EnvelopeArgs),
 }
 
 /// Runs the parsed command.
@@ -51,5 +54,6 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Command::Sweep(args) => cmd::sweep::sweep(&args),
         Command::Static(args) => cmd::static_sweep::run(&args),
         Command::Bench(args) => cmd::bench::run(&args),
+        Command::Envelope(args) => cmd::envelope::envelope(&args),
     }
 }

@@ -11,6 +11,7 @@ pub mod error;
 pub mod files;
 pub mod initial;
 pub mod lbm_settings;
+pub mod limits;
 pub mod locate;
 pub mod modes;
 pub mod output_spec;
@@ -28,6 +29,7 @@ pub use air::AirSpec;
 pub use body::BodySpec;
 pub use error::{CaseError, Problem};
 pub use initial::InitialSpec;
+pub use limits::LimitsSpec;
 pub use output_spec::OutputSpec;
 pub use overrides::Override;
 pub use resolved::Case;
@@ -85,6 +87,9 @@ pub struct CaseFile {
     /// Flow snapshots of a coupled run; default none.
     #[serde(default)]
     pub output: OutputSpec,
+    /// What `envelope` judges against; defaults in docs/envelope.md.
+    #[serde(default)]
+    pub limits: LimitsSpec,
 }
 
 /// A case file read from disk as a TOML tree, ready to take overrides.

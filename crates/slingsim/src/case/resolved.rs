@@ -88,6 +88,7 @@ impl Case {
         }
         file.run.problems(step.dt, &mut problems);
         file.initial.problems(&mut problems);
+        file.limits.problems(&mut problems);
         file.output
             .problems(matches!(file.aero, AeroSpec::Lbm(_)), &mut problems);
 

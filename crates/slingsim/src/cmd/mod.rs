@@ -4,6 +4,7 @@ pub mod bench;
 pub mod check;
 pub mod coupled;
 pub mod driver;
+pub mod envelope;
 mod lbm_collision;
 pub mod loop_state;
 pub mod progress;

@@ -15,6 +15,7 @@ use super::driver::simulate_any;
 use super::progress::ProgressLog;
 use super::run::parse_overrides;
 use super::simulate::{Discard, SimOptions};
+use crate::case::air::SpeedUnit;
 use crate::case::{AeroSpec, Case, CaseSource, Override};
 use crate::output::plots::{self, SweepSeries};
 use crate::output::sweep_table::{self, SweepRow};
@@ -67,55 +68,15 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     let base = parse_overrides(&args.set)?;
     // The base case must be valid on its own (and tells the speed unit).
     let case0 = Case::from_source(&source, &base)?;
-    let unit = case0.air.unit;
-    let speeds = match &args.speeds {
-        Some(s) => parse_range("--speeds", s)?,
-        None => vec![case0.air.speed / unit.to_si()],
-    };
-    if args.param.len() > 2 {
-        bail!(
-            "--param: at most two swept fields, got {}",
-            args.param.len()
-        );
-    }
-    let mut params: Vec<(String, Vec<f64>)> = Vec::new();
-    for p in &args.param {
-        let (key, range) = p
-            .split_once('=')
-            .with_context(|| format!("--param {p}: expected key.path=A:B:STEP"))?;
-        params.push((
-            key.trim().to_string(),
-            parse_range(&format!("--param {key}"), range)?,
-        ));
-    }
-    // Cartesian product: speed outermost, then the params in the order given.
-    let mut points: Vec<(f64, Vec<f64>)> = speeds.iter().map(|&s| (s, Vec::new())).collect();
-    for (_, values) in &params {
-        points = points
-            .into_iter()
-            .flat_map(|(s, pv)| {
-                values.iter().map(move |&v| {
-                    let mut pv = pv.clone();
-                    pv.push(v);
-                    (s, pv)
-                })
-            })
-            .collect();
-    }
-    let speed_key = format!("air.{}", unit.key());
-    let jobs: Vec<Point> = points
-        .into_iter()
-        .map(|(speed, pv)| {
-            let mut ov = base.clone();
-            ov.push(Override::new(&speed_key, number(speed)));
-            for ((key, _), v) in params.iter().zip(&pv) {
-                ov.push(Override::new(key, number(*v)));
-            }
-            Point {
-                speed,
-                params: pv,
-                overrides: ov,
-            }
+    let grid = Grid::new(&case0, args.speeds.as_deref(), &args.param)?;
+    let unit = grid.unit;
+    let jobs: Vec<Point> = grid
+        .points
+        .iter()
+        .map(|point| Point {
+            speed: point.0,
+            params: point.1.clone(),
+            overrides: grid.overrides(&base, point),
         })
         .collect();
     let started = std::time::Instant::now();
@@ -134,7 +95,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("{}-sweep", source.stem())));
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
-    let names: Vec<String> = params.iter().map(|(k, _)| k.clone()).collect();
+    let names = grid.names();
     sweep_table::write(&out.join("sweep.csv"), &names, &rows).context("cannot write sweep.csv")?;
     let series = plot_series(&rows, &names);
     let x_label = format!("free-stream speed, {}", unit.label());
@@ -181,9 +142,83 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The points of a sweep: the speeds (in the case's unit) crossed with the `--param`
+/// values, speed outermost, then the params in the order given.
+#[derive(Debug, Clone)]
+pub struct Grid {
+    /// The case's speed unit (the unit of `--speeds`).
+    pub unit: SpeedUnit,
+    /// The swept fields and their values.
+    pub params: Vec<(String, Vec<f64>)>,
+    /// (speed, one value per param) for every point.
+    pub points: Vec<(f64, Vec<f64>)>,
+}
+
+impl Grid {
+    /// Parses `--speeds A:B:STEP` (None: the case's own speed) and at most two
+    /// `--param key.path=A:B:STEP` against the base case `case0`.
+    pub fn new(case0: &Case, speeds: Option<&str>, param: &[String]) -> anyhow::Result<Self> {
+        let unit = case0.air.unit;
+        let speeds = match speeds {
+            Some(s) => parse_range("--speeds", s)?,
+            None => vec![case0.air.speed / unit.to_si()],
+        };
+        if param.len() > 2 {
+            bail!("--param: at most two swept fields, got {}", param.len());
+        }
+        let mut params: Vec<(String, Vec<f64>)> = Vec::new();
+        for p in param {
+            let (key, range) = p
+                .split_once('=')
+                .with_context(|| format!("--param {p}: expected key.path=A:B:STEP"))?;
+            params.push((
+                key.trim().to_string(),
+                parse_range(&format!("--param {key}"), range)?,
+            ));
+        }
+        let mut points: Vec<(f64, Vec<f64>)> = speeds.iter().map(|&s| (s, Vec::new())).collect();
+        for (_, values) in &params {
+            points = points
+                .into_iter()
+                .flat_map(|(s, pv)| {
+                    values.iter().map(move |&v| {
+                        let mut pv = pv.clone();
+                        pv.push(v);
+                        (s, pv)
+                    })
+                })
+                .collect();
+        }
+        Ok(Self {
+            unit,
+            params,
+            points,
+        })
+    }
+
+    /// The overrides of one point: `base`, then the speed in the case's unit, then the
+    /// params.
+    pub fn overrides(&self, base: &[Override], point: &(f64, Vec<f64>)) -> Vec<Override> {
+        let mut ov = base.to_vec();
+        ov.push(Override::new(
+            &format!("air.{}", self.unit.key()),
+            number(point.0),
+        ));
+        for ((key, _), v) in self.params.iter().zip(&point.1) {
+            ov.push(Override::new(key, number(*v)));
+        }
+        ov
+    }
+
+    /// The names of the swept fields.
+    pub fn names(&self) -> Vec<String> {
+        self.params.iter().map(|(k, _)| k.clone()).collect()
+    }
+}
+
 /// A whole number as a TOML integer (so integer fields such as `integrator.substeps`
 /// can be swept; float fields accept integers too), anything else as a float.
-fn number(v: f64) -> Value {
+pub fn number(v: f64) -> Value {
     if v.fract() == 0.0 && v.abs() < 9.0e15 {
         Value::Integer(v as i64)
     } else {

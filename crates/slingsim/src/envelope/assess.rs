@@ -98,7 +98,11 @@ pub fn assess(mut case: Case, opts: &Options) -> anyhow::Result<Assessment> {
         (Ok(t), Some(d)) => {
             let start = {
                 let model = Model::new(&case)?;
-                criteria::perturbed(&model, &t.state, &Perturbation::uniform(opts.perturbation_deg))
+                criteria::perturbed(
+                    &model,
+                    &t.state,
+                    &Perturbation::uniform(opts.perturbation_deg),
+                )
             };
             Some(criteria::time_domain(
                 &mut case,

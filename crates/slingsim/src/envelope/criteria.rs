@@ -35,20 +35,16 @@ impl Perturbation {
             yaw_deg: deg,
         }
     }
-
-    /// Largest of the three, deg.
-    pub fn size(&self) -> f64 {
-        self.fore_aft_deg
-            .abs()
-            .max(self.lateral_deg.abs())
-            .max(self.yaw_deg.abs())
-    }
 }
 
 /// The trim state displaced by `p`, at rest.
 pub fn perturbed(model: &Model<'_>, trim: &BodyState, p: &Perturbation) -> BodyState {
     let f = sling_frame(model, trim);
-    let (e_fa, e_lat, e3) = (f.column(0).into_owned(), f.column(1).into_owned(), f.column(2).into_owned());
+    let (e_fa, e_lat, e3) = (
+        f.column(0).into_owned(),
+        f.column(1).into_owned(),
+        f.column(2).into_owned(),
+    );
     let sus = model.suspension(trim);
     // Rotating about +e_lat by −θ carries the CG towards −e_fa (aft), as initial.trailing_deg.
     let swing = UnitQuaternion::from_scaled_axis(e_lat * -p.fore_aft_deg.to_radians())
@@ -124,6 +120,10 @@ pub fn time_domain(
         },
         &mut |_| {},
     );
+    let o = match o {
+        Ok(o) => o,
+        Err(e) => return failed(duration, format!("{e:#}")),
+    };
     let model = match Model::new(case) {
         Ok(m) => m,
         Err(e) => {
@@ -131,7 +131,11 @@ pub fn time_domain(
         }
     };
     let frame = sling_frame(&model, &trim.state);
-    let (e_fa, e_lat, e3) = (frame.column(0).into_owned(), frame.column(1).into_owned(), frame.column(2).into_owned());
+    let (e_fa, e_lat, e3) = (
+        frame.column(0).into_owned(),
+        frame.column(1).into_owned(),
+        frame.column(2).into_owned(),
+    );
     let sus = model.suspension(&trim.state);
     let q_trim = trim.state.attitude;
     let line0 = (trim.state.position_world - sus).normalize();
@@ -165,7 +169,7 @@ pub fn time_domain(
         max_trailing = max_trailing.max(r.trailing_deg);
     }
     let (limit_cycle_deg, limit_cycle_motion) = limit_cycle(&series, perturbation_deg);
-    let growth_rate = growth_rate(&series, case.swing_period);
+    let growth_rate = growth_rate(&series, case.swing_period, perturbation_deg);
     TimeDomain {
         duration_s: o.summary.simulated_s,
         ns_bs_transition_s: o.summary.ns_bs_transition_s,
@@ -236,18 +240,12 @@ fn limit_cycle(s: &Series, perturbation_deg: f64) -> (Option<f64>, Option<&'stat
     (best.map(|b| b.0), best.map(|b| b.1))
 }
 
-/// Disturbance size √(fa² + lat² + yaw²) at each sample, deg.
-fn magnitude(s: &Series) -> Vec<f64> {
-    (0..s.t.len())
-        .map(|i| (s.fore_aft[i].powi(2) + s.lateral[i].powi(2) + s.yaw[i].powi(2)).sqrt())
-        .collect()
-}
-
-/// Measured growth rate of the disturbance, 1/s: from the largest size in the first
-/// window (one swing period, at least 1 s) to the first time it is ten times that (the
-/// response is then no longer small), or else to the largest size in the last window.
-pub fn growth_rate(s: &Series, swing_period: f64) -> f64 {
-    let m = magnitude(s);
+/// Measured growth rate of the disturbance, 1/s: the largest over fore-aft swing, lateral
+/// swing and yaw (as σ_max is the largest over the modes) of ln(A / A₀) / t, where A₀ is
+/// the perturbation each started with and A is either the first value ten times A₀ (the
+/// response is then no longer small) or else the largest in the last window (one swing
+/// period, at least 1 s) at its centre time.
+pub fn growth_rate(s: &Series, swing_period: f64, perturbation_deg: f64) -> f64 {
     let (Some(&t0), Some(&end)) = (s.t.first(), s.t.last()) else {
         return f64::NAN;
     };
@@ -256,28 +254,29 @@ pub fn growth_rate(s: &Series, swing_period: f64) -> f64 {
     } else {
         1.0
     };
-    if end - t0 < 2.0 * w {
+    let a0 = perturbation_deg.abs();
+    if end - t0 < 2.0 * w || a0 == 0.0 {
         return f64::NAN;
     }
-    let first = (0..m.len())
-        .filter(|&i| s.t[i] < t0 + w)
-        .map(|i| m[i])
-        .fold(0.0, f64::max);
-    if first <= 0.0 {
-        return 0.0;
-    }
-    if let Some(i) = (0..m.len()).find(|&i| s.t[i] >= t0 + w && m[i] >= 10.0 * first) {
-        return (m[i] / first).ln() / (s.t[i] - t0 - 0.5 * w);
-    }
-    let last = (0..m.len())
-        .filter(|&i| s.t[i] >= end - w)
-        .map(|i| m[i])
-        .fold(0.0, f64::max);
-    (last.max(1e-300) / first).ln() / (end - t0 - w)
+    let rate = |v: &[f64]| {
+        if let Some(i) = (0..v.len()).find(|&i| v[i].abs() >= 10.0 * a0 && s.t[i] > t0) {
+            return (v[i].abs() / a0).ln() / (s.t[i] - t0);
+        }
+        let last = (0..v.len())
+            .filter(|&i| s.t[i] >= end - w)
+            .map(|i| v[i].abs())
+            .fold(0.0, f64::max);
+        (last.max(1e-300) / a0).ln() / (end - 0.5 * w - t0)
+    };
+    [&s.fore_aft, &s.lateral, &s.yaw]
+        .iter()
+        .map(|v| rate(v))
+        .fold(f64::NEG_INFINITY, f64::max)
 }
 
 /// Least-squares slope of ln|v| against t over the samples after |v| first reaches `lo`
 /// and before it first exceeds `hi` (a growing response's exponential stretch), 1/s.
+#[cfg(test)]
 pub fn exponential_rate(t: &[f64], v: &[f64], lo: f64, hi: f64) -> Option<f64> {
     let start = v.iter().position(|x| x.abs() >= lo)?;
     let stop = v[start..]

@@ -39,8 +39,6 @@ pub struct Linearisation {
     pub reference: BodyState,
     /// Jacobian in scaled coordinates, A_s = S⁻¹ A S (same eigenvalues as A).
     pub scaled: MinimalMatrix,
-    /// The coordinate scales S (diagonal): d, d√(g/d), √(g/d), 1.
-    pub scale: Minimal,
     /// Relative step used.
     pub step: f64,
     /// Largest entry difference between the steps h and 2h, relative to the largest entry.
@@ -49,19 +47,6 @@ pub struct Linearisation {
     pub converged: bool,
     /// Norm of the scaled state rate at the reference (0 at an exact trim).
     pub residual: f64,
-}
-
-impl Linearisation {
-    /// The Jacobian in physical units (m, m/s, rad/s, rad), A = S A_s S⁻¹.
-    pub fn physical(&self) -> MinimalMatrix {
-        let mut a = self.scaled;
-        for i in 0..N {
-            for j in 0..N {
-                a[(i, j)] *= self.scale[i] / self.scale[j];
-            }
-        }
-        a
-    }
 }
 
 /// J_l⁻¹(φ) = I − ½[φ]× + (1/θ² − (1 + cos θ)/(2θ sin θ)) [φ]×², θ = |φ|.
@@ -163,7 +148,6 @@ pub fn linearise(model: &Model<'_>, reference: &BodyState) -> Linearisation {
     Linearisation {
         reference: *reference,
         scaled,
-        scale,
         step,
         difference,
         converged: difference <= AGREEMENT,

@@ -1,18 +1,22 @@
 //! The safe airspeed envelope on the quasi-steady model (docs/envelope.md): the steady
 //! trim of load and sling at a speed ([`trim`]), the linearised dynamics about it by
 //! central differences in minimal coordinates ([`linearise`]), its eigenvalues named by
-//! dominant motion ([`modes`]).
+//! dominant motion ([`modes`]), and the time-domain checks and limits ([`criteria`]).
 //!
 //! Everything here works on one [`Model`]: the full nonlinear state derivative of the
 //! case (gravity, sling with apex and swivel, quasi-steady aerodynamics at the relative
 //! wind) exactly as the time loop integrates it, through `dynamics::state_derivative`.
 
+pub mod criteria;
 pub mod linearise;
 pub mod modes;
 pub mod trim;
 
 #[cfg(test)]
 mod tests;
+
+pub use assess::{assess, Assessment, Options};
+mod assess;
 
 use anyhow::bail;
 use dynamics::{BodyState, ForceModel, Gravity, StateVector, Wrench};

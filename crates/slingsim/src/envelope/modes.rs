@@ -119,14 +119,23 @@ pub fn modes(model: &Model<'_>, lin: &Linearisation) -> Result<Vec<Mode>, String
             });
         }
     }
-    // Greedy assignment, largest fraction first; every motion has two slots.
+    // Greedy assignment, largest fraction first; every motion has two slots. Pairs go
+    // first: each takes a whole motion, so the real roots left always fill the rest
+    // (real roots first could leave two half-empty motions and a pair with nowhere to go).
     let mut cand: Vec<(usize, usize, f64)> = Vec::new();
     for (i, it) in items.iter().enumerate() {
         for m in 0..6 {
             cand.push((i, m, it.frac[m]));
         }
     }
-    cand.sort_by(|a, b| b.2.total_cmp(&a.2).then(a.0.cmp(&b.0)).then(a.1.cmp(&b.1)));
+    let single = |i: usize| items[i].roots.len() == 1;
+    cand.sort_by(|a, b| {
+        single(a.0)
+            .cmp(&single(b.0))
+            .then(b.2.total_cmp(&a.2))
+            .then(a.0.cmp(&b.0))
+            .then(a.1.cmp(&b.1))
+    });
     let mut slots = [2usize; 6];
     let mut owner: Vec<Option<usize>> = vec![None; items.len()];
     for (i, m, _) in cand {

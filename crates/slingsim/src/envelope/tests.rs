@@ -2,6 +2,7 @@
 
 use std::path::Path;
 
+use super::criteria::{self, exponential_rate, Perturbation};
 use super::linearise::linearise;
 use super::modes::{modes, Mode};
 use super::trim::{solve_from, trim};
@@ -202,7 +203,7 @@ fn drag_only_fore_aft_damping_matches_quasi_steady_pendulum() {
 }
 
 #[test]
-fn destabilising_yaw_slope_grows_at_analytic_rate() {
+fn destabilising_yaw_slope_grows_at_analytic_rate_in_both_models() {
     // C_N = 0.1 sin 2β: C_Nψ = 0.2 /rad at NS. The box is pitched with the sling by the
     // trim's angle α, so the quasi-steady yaw moment is q S ℓ cos²α C_N(β) about z_B,
     // which is the sling line; the point apex adds no yaw stiffness. Hence
@@ -233,6 +234,26 @@ fn destabilising_yaw_slope_grows_at_analytic_rate() {
     assert!(
         (yaw.sigma / sigma - 1.0).abs() < 0.02,
         "σ {} vs {sigma}",
+        yaw.sigma
+    );
+    // The same growth in the time loop: yawed 1e-3° from trim, the fitted rate of ln|ψ|
+    // from 3× the start (cosh ≈ ½e^{σt} to 1 %) to 1° (C_N's curvature costs 1e-4).
+    let start = criteria::perturbed(
+        &model,
+        &t.state,
+        &Perturbation {
+            fore_aft_deg: 0.0,
+            lateral_deg: 0.0,
+            yaw_deg: 1e-3,
+        },
+    );
+    drop(model);
+    let mut run = c;
+    let td = criteria::time_domain(&mut run, &t, start, 1e-3, 3.0);
+    let rate = exponential_rate(&td.series.t, &td.series.yaw, 3e-3, 1.0).expect("grows");
+    assert!(
+        (rate / yaw.sigma - 1.0).abs() < 0.02,
+        "{rate} vs {}",
         yaw.sigma
     );
 }

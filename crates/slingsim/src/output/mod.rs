@@ -1,6 +1,8 @@
 //! What a run writes: `history.csv` (row by row), `summary.json`, the plots, the flow
 //! snapshots of a coupled run, and the `static.csv` of a static sweep.
 
+pub mod envelope_plot;
+pub mod envelope_table;
 pub mod history;
 pub mod plots;
 pub mod snapshots;
