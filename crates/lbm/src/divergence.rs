@@ -52,8 +52,19 @@ impl DivergenceCheck {
         Ok(())
     }
 
-    /// Checks every fluid cell of `grid` now.
+    /// Checks every fluid cell of `grid` now; a divergence gives the advice of an
+    /// unknown operator (see [`DivergenceCheck::check_for`]).
     pub fn check<L: Lattice, S: Storage>(&self, grid: &Grid<L, S>) -> Result<(), LbmError> {
+        self.check_for(grid, "")
+    }
+
+    /// As [`DivergenceCheck::check`] for a flow run with the collision operator named
+    /// `collision` ([`crate::Collision::name`]), whose [`remedy`] a divergence carries.
+    pub fn check_for<L: Lattice, S: Storage>(
+        &self,
+        grid: &Grid<L, S>,
+        collision: &str,
+    ) -> Result<(), LbmError> {
         let [nx, ny, nz] = grid.dims();
         let bad = |rho: f32, u: [f32; 3]| {
             let sp = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
@@ -81,7 +92,43 @@ impl DivergenceCheck {
                 z,
                 rho,
                 speed: (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt(),
+                remedy: remedy(collision),
             }),
         }
+    }
+}
+
+/// What to change after a divergence of a flow run with the collision operator named
+/// `collision` ([`crate::Collision::name`]; "" when unknown). Advising the Smagorinsky
+/// model to a run that already has it sent users in a circle, so the advice names the
+/// knob the operator has.
+pub fn remedy(collision: &str) -> &'static str {
+    if collision.contains("smagorinsky") {
+        "lower the lattice Mach number, refine the grid, raise the viscosity or the \
+         Smagorinsky constant (0.1-0.2 is the usual range)"
+    } else if collision == "bgk" || collision == "trt" {
+        "lower the lattice Mach number, refine the grid, raise the viscosity or enable the \
+         Smagorinsky model"
+    } else if collision.is_empty() {
+        "lower the lattice Mach number, refine the grid, raise the viscosity or add an \
+         eddy viscosity (a Smagorinsky model)"
+    } else {
+        "lower the lattice Mach number, refine the grid or raise the viscosity"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::remedy;
+
+    #[test]
+    fn remedy_advises_smagorinsky_only_where_it_is_off() {
+        assert!(remedy("trt").contains("enable the Smagorinsky"));
+        assert!(remedy("bgk").contains("enable the Smagorinsky"));
+        for on in ["trt+smagorinsky", "bgk+smagorinsky"] {
+            assert!(!remedy(on).contains("enable"), "{on}: {}", remedy(on));
+            assert!(remedy(on).contains("Smagorinsky constant"));
+        }
+        assert!(!remedy("cumulant").contains("Smagorinsky"));
     }
 }

@@ -54,8 +54,7 @@ pub enum LbmError {
     /// The divergence check found a non-finite or runaway cell.
     #[error(
         "flow diverged by step {step} at cell ({x}, {y}, {z}): density {rho}, speed {speed} \
-         (lattice units); lower the lattice Mach number, refine the grid, raise the viscosity \
-         or enable the Smagorinsky model"
+         (lattice units); {remedy}"
     )]
     Diverged {
         /// number of steps taken when the check ran
@@ -70,6 +69,9 @@ pub enum LbmError {
         rho: f32,
         /// |u| found (lattice units, cells per step)
         speed: f32,
+        /// What to change, for the collision operator that ran
+        /// ([`crate::divergence::remedy`]).
+        remedy: &'static str,
     },
     /// A saved flow state ([`crate::snapshot`]) that does not belong to this flow.
     #[error("saved flow state does not fit this flow: {0}; resume with the case that wrote it")]

@@ -284,9 +284,15 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
         let every = self.check.every.max(1) as u64;
         if self.grid.steps() % every == 0 {
             self.check.validate()?;
-            self.check.check(&self.grid)?;
+            self.check_divergence()?;
         }
         Ok(out)
+    }
+
+    /// Runs the divergence check now; a divergence names the remedy that fits this
+    /// case's collision operator.
+    pub fn check_divergence(&self) -> Result<(), LbmError> {
+        self.check.check_for(&self.grid, self.collision.name())
     }
 
     /// Runs `steps` steps; the per-step forces of every obstacle (outer index: step).

@@ -43,6 +43,7 @@ fn divergence_is_reported_with_step_and_cell_and_smagorinsky_prevents_it() {
             z,
             rho,
             speed,
+            ..
         }) => {
             eprintln!(
                 "BGK τ={tau}: diverged by step {step} at ({x},{y},{z}), ρ={rho}, |u|={speed}"

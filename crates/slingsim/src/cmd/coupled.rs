@@ -298,7 +298,7 @@ impl<L: Lattice, C: Collision> CoupledFlow for Flow<L, C> {
     }
 
     fn check(&self) -> anyhow::Result<()> {
-        Ok(self.case.check.check(&self.case.grid)?)
+        Ok(self.case.check_divergence()?)
     }
 
     fn save_state(&mut self) -> FlowState {
