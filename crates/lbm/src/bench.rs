@@ -5,7 +5,7 @@
 //! of each kernel, so that kernel and probe see the same minutes of a shared host.
 
 use crate::collision::cumulant::CumulantParams;
-use crate::collision::Collision;
+use crate::collision::{Collision, GradientClosure, GradientModel};
 use crate::{Bgk, Cumulant, F16s, Grid, Lattice, LbmError, Storage, Trt, D3Q19, D3Q27};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -178,6 +178,9 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
     let bgk = Bgk::new(0.56)?;
     let trt = Trt::from_viscosity(0.02)?;
     let les = Trt::from_viscosity(1e-4)?.with_smagorinsky(0.16)?;
+    // WALE: the per-cell eddy viscosity and velocity streams and the gradient pass.
+    let wale = Trt::from_viscosity(1e-4)?
+        .with_gradient_closure(GradientClosure::new(GradientModel::Wale, 0.16)?);
     // The production LES operator (Geier 2017 rates, third-order limiter) near τ = ½.
     let cumulant = Cumulant::new(CumulantParams::fourth_order(1.99)).map_err(|_| {
         LbmError::InvalidParameter {
@@ -190,6 +193,7 @@ pub fn run(opts: BenchOptions) -> Result<BenchReport, LbmError> {
         measure::<D3Q19, f32, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
         measure::<D3Q19, f32, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
         measure::<D3Q19, f32, _>(n, &les, "trt+smagorinsky", secs, bursts, &mut probe)?,
+        measure::<D3Q19, f32, _>(n, &wale, "trt+wale", secs, bursts, &mut probe)?,
         measure::<D3Q19, F16s, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
         measure::<D3Q19, F16s, _>(n, &trt, "trt", secs, bursts, &mut probe)?,
         measure::<D3Q27, f32, _>(n, &bgk, "bgk", secs, bursts, &mut probe)?,
@@ -224,7 +228,7 @@ mod tests {
             cells_per_side: Some(16),
         })
         .unwrap();
-        assert_eq!(r.runs.len(), 10);
+        assert_eq!(r.runs.len(), 11);
         assert_eq!(r.bandwidth_samples_gbs.len(), r.runs.len());
         let best = r.bandwidth_samples_gbs.iter().copied().fold(0.0, f64::max);
         assert_eq!(r.bandwidth_gbs, best);

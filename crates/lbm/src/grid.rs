@@ -3,6 +3,8 @@
 //! is the whole periodic domain; the seam for domain decomposition and accelerators
 //! is described in docs/lbm.md.
 
+use crate::collision::gradient_les::LesField;
+use crate::collision::GradientClosure;
 use crate::collision::{density_momentum, Collision};
 use crate::divergence::DivergenceCheck;
 use crate::flags::{BoundaryHook, CellFlag, NoHook};
@@ -57,6 +59,9 @@ pub struct Grid<L: Lattice, S: Storage = f32> {
     split_rows: bool,
     force: Option<[f32; 3]>,
     steps: u64,
+    /// Velocity and eddy viscosity of a gradient-based LES closure, made by the
+    /// first step with one ([`Collision::gradient_closure`]).
+    les: Option<LesField>,
     _lattice: PhantomData<L>,
 }
 
@@ -90,6 +95,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
             split_rows: true,
             force: None,
             steps: 0,
+            les: None,
             _lattice: PhantomData,
         })
     }
@@ -236,6 +242,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
             stride: self.stride,
             flags: &self.flags,
             spans: &self.spans,
+            les: None,
         }
     }
 
@@ -498,12 +505,41 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
     /// non-fluid ones before they collide.
     pub fn step_with_hook<C: Collision, H: BoundaryHook>(&mut self, col: &C, hook: &H) {
         self.refresh_rows();
+        let closure = col.gradient_closure().filter(|_| col.variant() == 2);
+        if let (Some(m), None) = (closure, &self.les) {
+            self.les = Some(self.initial_les_field(&m));
+        }
         let ptr = SyncPtr(self.f.as_mut_ptr());
         let even = self.steps % 2 == 0;
         let force = self.force;
-        let layout = self.layout();
+        let les = closure.and(self.les.as_mut()).map(|l| l.ptrs());
+        let layout = Layout {
+            les,
+            ..self.layout()
+        };
         stream_aa::update::<L, S, C, H>(ptr, &layout, even, col, hook, force);
         self.steps += 1;
+        if let (Some(m), Some(l)) = (closure, self.les.as_mut()) {
+            l.update(&m, &self.flags, [self.nx, self.ny, self.nz]);
+        }
+    }
+
+    /// The field of a gradient-based closure before its first step: the velocity
+    /// of the populations as they stand, and its eddy viscosity. (After that the
+    /// kernel stores each cell's velocity as it collides it.)
+    fn initial_les_field(&self, m: &GradientClosure) -> LesField {
+        let mut l = LesField::new(self.cells());
+        for (c, u) in self.macro_fields().u.into_iter().enumerate() {
+            l.set_u(c, u);
+        }
+        l.update(m, &self.flags, [self.nx, self.ny, self.nz]);
+        l
+    }
+
+    /// The eddy viscosity of the last step's gradient-based closure (lattice units,
+    /// per cell, x fastest; zero in non-fluid cells), or `None` before one ran.
+    pub fn eddy_viscosity(&self) -> Option<&[f32]> {
+        self.les.as_ref().map(|l| l.nu_t())
     }
 
     /// Runs `steps` updates, checking for divergence every `check.every` steps and at

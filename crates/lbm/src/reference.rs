@@ -3,7 +3,8 @@
 //! code (scalar lanes) and the same halfway bounce-back rule as the AA kernel, so the
 //! two must agree bit for bit.
 
-use crate::collision::Collision;
+use crate::collision::gradient_les::LesField;
+use crate::collision::{collide_with_eddy_viscosity, density_momentum, Collision};
 use crate::flags::{BoundaryHook, CellFlag, NoHook};
 use crate::lattice::{opposite, Lattice};
 use crate::storage::Storage;
@@ -19,6 +20,8 @@ pub struct ReferenceGrid<L: Lattice, S: Storage = f32> {
     next: Vec<S>,
     flags: Vec<CellFlag>,
     force: Option<[f32; 3]>,
+    /// velocity and eddy viscosity of a gradient-based closure (zero at the start)
+    les: Option<LesField>,
     _lattice: PhantomData<L>,
 }
 
@@ -43,6 +46,7 @@ impl<L: Lattice, S: Storage> ReferenceGrid<L, S> {
             next: vec![S::encode(0.0); n * L::Q],
             flags: vec![CellFlag::FLUID; n],
             force: None,
+            les: None,
             _lattice: PhantomData,
         })
     }
@@ -103,6 +107,23 @@ impl<L: Lattice, S: Storage> ReferenceGrid<L, S> {
     /// neighbour or, if that is not fluid, back into the opposite slot of the cell.
     pub fn step_with_hook<C: Collision, H: BoundaryHook>(&mut self, col: &C, hook: &H) {
         let n = self.n();
+        let closure = col.gradient_closure().filter(|_| col.variant() == 2);
+        if let (Some(m), None) = (closure, &self.les) {
+            // As `Grid`: the velocity of the populations as they stand.
+            let mut l = LesField::new(n);
+            let h = self.force.unwrap_or([0.0; 3]);
+            for cell in (0..n).filter(|&c| self.flags[c].is_fluid()) {
+                let mut g = L::splat(0.0f32);
+                for i in 0..L::Q {
+                    g[i] = self.f[i * n + cell].decode();
+                }
+                let (drho, j) = density_momentum::<L, f32, _>(&g);
+                let rho = 1.0 + drho;
+                l.set_u(cell, std::array::from_fn(|a| (j[a] + 0.5 * h[a]) / rho));
+            }
+            l.update(&m, &self.flags, [self.nx, self.ny, self.nz]);
+            self.les = Some(l);
+        }
         for z in 0..self.nz {
             for y in 0..self.ny {
                 for x in 0..self.nx {
@@ -121,7 +142,16 @@ impl<L: Lattice, S: Storage> ReferenceGrid<L, S> {
                     if missing != 0 {
                         hook.fix_cell([x, y, z], missing, f.as_mut());
                     }
-                    col.collide::<L, f32>(&mut f, self.force);
+                    match (closure, self.les.as_mut()) {
+                        (Some(_), Some(l)) => {
+                            let nu = l.nu_t()[cell];
+                            let u = collide_with_eddy_viscosity::<L, f32, _, C>(
+                                col, &mut f, self.force, nu,
+                            );
+                            l.set_u(cell, u);
+                        }
+                        _ => col.collide::<L, f32>(&mut f, self.force),
+                    }
                     for i in 0..L::Q {
                         let dst = self.neighbour(x, y, z, L::C[i], 1);
                         let slot = if self.flags[dst].is_fluid() {
@@ -135,5 +165,8 @@ impl<L: Lattice, S: Storage> ReferenceGrid<L, S> {
             }
         }
         std::mem::swap(&mut self.f, &mut self.next);
+        if let (Some(m), Some(l)) = (closure, self.les.as_mut()) {
+            l.update(&m, &self.flags, [self.nx, self.ny, self.nz]);
+        }
     }
 }

@@ -30,7 +30,8 @@
 //! near a body; the split changes no result bit (the vector and scalar collisions
 //! perform the same operations per lane, and cells are independent).
 
-use crate::collision::{Collision, Slots};
+use crate::collision::gradient_les::LesPtrs;
+use crate::collision::{collide_with_eddy_viscosity, Collision, Slots};
 use crate::flags::{BoundaryHook, CellFlag};
 use crate::lattice::{opposite, Lattice};
 use crate::simd::{Real, Vector};
@@ -62,6 +63,8 @@ pub(crate) struct Layout<'a> {
     pub flags: &'a [CellFlag],
     /// per row r = y + ny·z: the fast spans [x0, x1), sorted, disjoint
     pub spans: &'a [Vec<[u32; 2]>],
+    /// the per-cell eddy viscosity and velocity of a variant-2 operator
+    pub les: Option<LesPtrs>,
 }
 
 /// Periodic neighbour coordinate for a step of −1, 0 or +1.
@@ -122,6 +125,7 @@ unsafe fn run_chunks<L: Lattice, C: Collision, A: Slots<Vector>>(
     x0: usize,
     n: usize,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
     at: impl Fn(usize) -> A,
     before: impl Fn(usize),
 ) {
@@ -132,13 +136,17 @@ unsafe fn run_chunks<L: Lattice, C: Collision, A: Slots<Vector>>(
         // unforced loop then ran 51.3 executed instructions per cell instead of 40.8
         // (D3Q19 BGK). Likewise one per variant of the operator (`Collision::variant`).
         let (at, before) = (&at, &before);
-        match (col.variant(), force) {
-            (0, None) => pipelined::<L, C, A, false, 0>(col, x0, end, [0.0; 3], at, before),
-            (0, Some(fb)) => pipelined::<L, C, A, true, 0>(col, x0, end, fb, at, before),
-            (_, None) => pipelined::<L, C, A, false, 1>(col, x0, end, [0.0; 3], at, before),
-            (_, Some(fb)) => pipelined::<L, C, A, true, 1>(col, x0, end, fb, at, before),
+        let z = [0.0; 3];
+        match (col.variant(), force, les) {
+            (0, None, _) => pipelined::<L, C, A, false, 0>(col, x0, end, z, None, at, before),
+            (0, Some(fb), _) => pipelined::<L, C, A, true, 0>(col, x0, end, fb, None, at, before),
+            (1, None, _) => pipelined::<L, C, A, false, 1>(col, x0, end, z, None, at, before),
+            (1, Some(fb), _) => pipelined::<L, C, A, true, 1>(col, x0, end, fb, None, at, before),
+            (_, None, l) => pipelined::<L, C, A, false, 2>(col, x0, end, z, l, at, before),
+            (_, Some(fb), l) => pipelined::<L, C, A, true, 2>(col, x0, end, fb, l, at, before),
         }
     } else {
+        debug_assert!(col.variant() < 2, "variant 2 needs a two-phase operator");
         let mut x = x0;
         while x < end {
             before(x);
@@ -167,20 +175,28 @@ unsafe fn pipelined<
     x0: usize,
     end: usize,
     fb: [f32; 3],
+    les: Option<LesPtrs>,
     at: &impl Fn(usize) -> A,
     before: &impl Fn(usize),
 ) {
     let force = if FORCED { Some(fb) } else { None };
+    // Variant 2: each chunk's eddy viscosity in, its velocity out (row pointers).
+    let state = |x: usize| {
+        let mut s = col.state_slots::<L, Vector, A>(&at(x), force);
+        if VARIANT == 2 {
+            if let Some(l) = les {
+                s.nu_t = l.nu_t::<Vector>(x);
+                l.store_u::<Vector>(x, s.u);
+            }
+        }
+        s
+    };
     let mut x = x0;
-    let mut s = col.state_slots::<L, Vector, A>(&at(x), force);
+    let mut s = state(x);
     while x < end {
         before(x);
         let xn = x + W;
-        let next = if xn < end {
-            col.state_slots::<L, Vector, A>(&at(xn), force)
-        } else {
-            s
-        };
+        let next = if xn < end { state(xn) } else { s };
         col.relax_slots::<L, Vector, A, VARIANT>(&mut at(x), &s, force);
         s = next;
         x = xn;
@@ -236,10 +252,11 @@ unsafe fn even_row<L: Lattice, S: Storage, C: Collision, H: BoundaryHook>(
         for_each_dir!(L::Q, i => {
             p[i] = base.add(i * g.stride + row0);
         });
+        let les = g.les.map(|l| l.at(row0));
         for &[a, b] in spans {
             let (a, b) = (a as usize, b as usize);
             even_row_boundary::<L, S, C, H>(base, g, x..a, y, z, col, hook, force);
-            even_span::<L, S, C>(&p, a, b, col, force);
+            even_span::<L, S, C>(&p, a, b, col, force, les);
             x = b;
         }
     }
@@ -270,10 +287,11 @@ unsafe fn odd_row<L: Lattice, S: Storage, C: Collision, H: BoundaryHook>(
             let dz = wrap(z as isize + c[2] as isize, nz);
             q[i] = base.add(i * g.stride + (dy + ny * dz) * nx);
         });
+        let les = g.les.map(|l| l.at((y + ny * z) * nx));
         for &[a, b] in spans {
             let (a, b) = (a as usize, b as usize);
             odd_row_boundary::<L, S, C, H>(base, g, x..a, y, z, col, hook, force);
-            odd_span::<L, S, C>(&q, a, b, nx, col, force);
+            odd_span::<L, S, C>(&q, a, b, nx, col, force, les);
             x = b;
         }
     }
@@ -288,10 +306,11 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
     b: usize,
     col: &C,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
 ) {
     let n = (b - a) / W;
     let slots = move |x| EvenChunk::<L, S> { p, x };
-    run_chunks::<L, C, _>(col, a, n, force, slots, |x| {
+    run_chunks::<L, C, _>(col, a, n, force, les, slots, |x| {
         if prefetching_chunk(x, a) {
             for_each_dir!(L::Q, i => {
                 prefetch(p[i].wrapping_add(x + PREFETCH));
@@ -300,7 +319,7 @@ unsafe fn even_span<L: Lattice, S: Storage, C: Collision>(
     });
     let x = a + n * W;
     if x < b {
-        even_partial::<L, S, C>(p, x, b - x, col, force);
+        even_partial::<L, S, C>(p, x, b - x, col, force, les);
     }
 }
 
@@ -315,6 +334,7 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
     nx: usize,
     col: &C,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
 ) {
     let mut x = a;
     while x < b {
@@ -323,7 +343,7 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
             // The run of chunks from here that neither wrap nor pass the span end.
             let n = (b.min(nx - 1) - x) / W;
             let slots = move |x| OddChunk::<L, S> { q, x: x as isize };
-            run_chunks::<L, C, _>(col, x, n, force, slots, |x| {
+            run_chunks::<L, C, _>(col, x, n, force, les, slots, |x| {
                 // q[i] covers both the read (through q[ī]) and the write streams.
                 if prefetching_chunk(x, a) {
                     for_each_dir!(L::Q, i => {
@@ -333,10 +353,10 @@ unsafe fn odd_span<L: Lattice, S: Storage, C: Collision>(
             });
             x += n * W;
         } else if lanes == W {
-            odd_row_end::<L, S, C>(q, x, nx, col, force);
+            odd_row_end::<L, S, C>(q, x, nx, col, force, les);
             x += W;
         } else {
-            odd_gathered::<L, S, C>(q, x, lanes, nx, col, force);
+            odd_gathered::<L, S, C>(q, x, lanes, nx, col, force, les);
             x += lanes;
         }
     }
@@ -351,6 +371,7 @@ unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
     lanes: usize,
     col: &C,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
 ) {
     let mut f = L::splat(Vector::splat(0.0));
     for_each_dir!(L::Q, i => {
@@ -358,7 +379,7 @@ unsafe fn even_partial<L: Lattice, S: Storage, C: Collision>(
             (*p[i].add(x0 + k.min(lanes - 1))).decode()
         }));
     });
-    col.collide::<L, Vector>(&mut f, force);
+    collide_lanes::<L, C>(&mut f, col, force, les, x0, lanes);
     for_each_dir!(L::Q, i => {
         let v = f[i].to_array();
         for k in 0..lanes {
@@ -397,6 +418,7 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
     nx: usize,
     col: &C,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
 ) {
     let mut f = L::splat(Vector::splat(0.0));
     for_each_dir!(L::Q, i => {
@@ -406,7 +428,7 @@ unsafe fn odd_gathered<L: Lattice, S: Storage, C: Collision>(
             (*q[opposite(i)].add(wrap(x - cx, nx))).decode()
         }));
     });
-    col.collide::<L, Vector>(&mut f, force);
+    collide_lanes::<L, C>(&mut f, col, force, les, x0, lanes);
     for_each_dir!(L::Q, i => {
         let cx = L::C[i][0] as isize;
         let v = f[i].to_array();
@@ -434,8 +456,55 @@ unsafe fn odd_row_end<L: Lattice, S: Storage, C: Collision>(
     nx: usize,
     col: &C,
     force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
 ) {
-    col.collide_slots::<L, Vector, _>(&mut RowEndChunk::<L, S> { q, x0, nx }, force);
+    let mut a = RowEndChunk::<L, S> { q, x0, nx };
+    match les {
+        Some(l) if col.variant() == 2 => {
+            let u = collide_with_eddy_viscosity::<L, Vector, _, C>(col, &mut a, force, l.nu_t(x0));
+            l.store_u::<Vector>(x0, u);
+        }
+        _ => col.collide_slots::<L, Vector, _>(&mut a, force),
+    }
+}
+
+/// Collides the populations `f` of the cells x0 + min(k, lanes − 1) of a row whose
+/// LES pointers are `les`, storing the velocity of the first `lanes` in variant 2.
+#[inline(always)]
+unsafe fn collide_lanes<L: Lattice, C: Collision>(
+    f: &mut L::Pops<Vector>,
+    col: &C,
+    force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
+    x0: usize,
+    lanes: usize,
+) {
+    match les {
+        Some(l) if col.variant() == 2 => {
+            let nu = l.nu_t_lanes::<Vector>(x0, lanes);
+            let u = collide_with_eddy_viscosity::<L, Vector, _, C>(col, f, force, nu);
+            l.store_u_lanes::<Vector>(x0, lanes, u);
+        }
+        _ => col.collide::<L, Vector>(f, force),
+    }
+}
+
+/// Collides one cell of the scalar path (linear index `cell`).
+#[inline(always)]
+unsafe fn collide_cell<L: Lattice, C: Collision>(
+    f: &mut L::Pops<f32>,
+    col: &C,
+    force: Option<[f32; 3]>,
+    les: Option<LesPtrs>,
+    cell: usize,
+) {
+    match les {
+        Some(l) if col.variant() == 2 => {
+            let u = collide_with_eddy_viscosity::<L, f32, _, C>(col, f, force, l.nu_t(cell));
+            l.store_u::<f32>(cell, u);
+        }
+        _ => col.collide::<L, f32>(f, force),
+    }
 }
 
 /// The slots of the W cells from `x0` in a chunk that touches a row end (see
@@ -545,7 +614,7 @@ unsafe fn even_row_boundary<L: Lattice, S: Storage, C: Collision, H: BoundaryHoo
         if missing != 0 {
             hook.fix_cell([x, y, z], missing, f.as_mut());
         }
-        col.collide::<L, f32>(&mut f, force);
+        collide_cell::<L, C>(&mut f, col, force, g.les, cell);
         for_each_dir!(L::Q, i => {
             f[i].store(base.add(opposite(i) * g.stride + cell));
         });
@@ -582,7 +651,7 @@ unsafe fn odd_row_boundary<L: Lattice, S: Storage, C: Collision, H: BoundaryHook
         if missing != 0 {
             hook.fix_cell([x, y, z], missing, f.as_mut());
         }
-        col.collide::<L, f32>(&mut f, force);
+        collide_cell::<L, C>(&mut f, col, force, g.les, cell);
         for_each_dir!(L::Q, i => {
             let dst = g.neighbour(x, y, z, L::C[i], 1);
             if g.flags[dst].is_fluid() {

@@ -2,9 +2,10 @@
 //! at Re 100 against Sohankar, Norberg & Davidson (1998) and Sharma & Eswaran (2004),
 //! and the wake-symmetry checks of a spanning prism.
 //!
-//! Domain (lattice units, dx = 1): inlet plane 8 D in front of the cylinder centre,
-//! outlet plane 16 D behind it, free-slip planes 10 D either side (blockage D/H = 5 %,
-//! the references' value), periodic span of `nz` cells; uniform inlet, sponge outlet.
+//! Domain (lattice units, dx = 1) at Re 100: inlet plane 8 D in front of the cylinder
+//! centre, outlet plane 16 D behind it, free-slip planes 10 D either side (blockage
+//! D/H = 5 %, the references' value), periodic span of `nz` cells; uniform inlet,
+//! sponge outlet. The LES closures are compared on the same prism at Re 21 400.
 //! The faces of the cylinder lie halfway between nodes (q = ½ on every link) and its
 //! centre on the centre line of the section, so the grid is mirror-symmetric about
 //! y = y_c. Coefficients per unit span: C = 2F/(ρ U² D n_z).
@@ -28,20 +29,33 @@ struct Setup {
     re: f64,
     /// Inlet ramp, steps.
     ramp: u64,
+    /// Inlet plane to the centre, and the centre to the outlet plane, in D.
+    up: usize,
+    down: usize,
+    /// Section width between the free-slip planes, in D (blockage 1/width).
+    width: usize,
 }
 
 impl Setup {
     fn dims(&self) -> [usize; 3] {
-        [24 * self.d + 2, 20 * self.d + 2, self.nz]
+        [
+            (self.up + self.down) * self.d + 2,
+            self.width * self.d + 2,
+            self.nz,
+        ]
     }
     fn nu(&self) -> f64 {
         self.u * self.d as f64 / self.re
     }
-    /// Cylinder centre (lattice coordinates): 8 D behind the inlet plane x = ½, on
-    /// the section's centre line y = (ny − 1)/2.
+    /// Cylinder centre (lattice coordinates): `up` D behind the inlet plane x = ½,
+    /// on the section's centre line y = (ny − 1)/2.
     fn centre(&self) -> Vector3<f64> {
         let n = self.dims();
-        Vector3::new(0.5 + 8.0 * self.d as f64, 0.5 * (n[1] - 1) as f64, 0.0)
+        Vector3::new(
+            0.5 + (self.up * self.d) as f64,
+            0.5 * (n[1] - 1) as f64,
+            0.0,
+        )
     }
 }
 
@@ -222,6 +236,9 @@ fn square_cylinder_re100() {
         u: env("SQCYL_U", 0.1),
         re: 100.0,
         ramp: 1000,
+        up: 8,
+        down: 16,
+        width: 20,
     };
     let steps: u64 = env("SQCYL_STEPS", 30_000);
     let from: usize = env("SQCYL_FROM", 15_000);
@@ -237,4 +254,58 @@ fn square_cylinder_re100() {
         "C_D = {:.4} (ref 1.48)",
         r.cd
     );
+}
+
+/// The LES closures on the square prism at Re 21 400 (Lyn, Einav, Rodi & Park 1995:
+/// St 0.132 ± 0.004; C_D 2.1 from the same authors' and Lee's 1975 measurements),
+/// a measurement, not a pass/fail check: the numbers go to docs/validation.md.
+/// Defaults: D = 10 cells, periodic span 2 D, 5 D upstream, 12 D downstream, 10 D
+/// across (blockage 10 %), u = 0.1, 14000 steps, statistics after step 4000.
+/// `PRISM_LES` = smagorinsky | wale | vreman | none | cumulant (D3Q27), `PRISM_CS`
+/// the constant (0.1), `PRISM_CELLS`, `PRISM_SPAN` (cells), `PRISM_RE`,
+/// `PRISM_STEPS`, `PRISM_FROM`.
+#[test]
+#[ignore = "a 3-D LES, minutes per closure; run with --ignored and PRISM_* set"]
+fn square_prism_les_closures() {
+    use lbm::collision::{GradientClosure, GradientModel};
+    use lbm::{Cumulant, D3Q27};
+    let d = env("PRISM_CELLS", 10);
+    let s = Setup {
+        d,
+        nz: env("PRISM_SPAN", 2 * d),
+        u: env("PRISM_U", 0.1),
+        re: env("PRISM_RE", 21_400.0),
+        ramp: 1000,
+        up: 5,
+        down: 12,
+        width: 10,
+    };
+    let steps: u64 = env("PRISM_STEPS", 14_000);
+    let from: usize = env("PRISM_FROM", 4_000);
+    let cs: f64 = env("PRISM_CS", 0.1);
+    let les: String = env("PRISM_LES", "smagorinsky".to_string());
+    let trt = Trt::from_viscosity(s.nu()).unwrap();
+    let gradient = |m| trt.with_gradient_closure(GradientClosure::new(m, cs).unwrap());
+    let r = match les.as_str() {
+        "smagorinsky" => run::<D3Q19, _>(&s, trt.with_smagorinsky(cs).unwrap(), steps, from),
+        "wale" => run::<D3Q19, _>(&s, gradient(GradientModel::Wale), steps, from),
+        "vreman" => run::<D3Q19, _>(&s, gradient(GradientModel::Vreman), steps, from),
+        "none" => run::<D3Q19, _>(&s, trt, steps, from),
+        "cumulant" => {
+            let c = Cumulant::les_from_viscosity(s.nu()).unwrap();
+            run::<D3Q27, _>(&s, c, steps, from)
+        }
+        other => panic!("PRISM_LES = {other}: not a closure"),
+    };
+    println!(
+        "prism {les} C_s {cs}: St {:.4} ({:+.1} % of 0.132), C_D {:.3} ({:+.1} % of 2.1), \
+         mean C_L {:.3} (C_L rms {:.3})",
+        r.st,
+        100.0 * (r.st / 0.132 - 1.0),
+        r.cd,
+        100.0 * (r.cd / 2.1 - 1.0),
+        r.mean_cl,
+        r.cl_rms
+    );
+    assert!(r.st.is_finite() && r.cd.is_finite() && r.cd > 0.0);
 }

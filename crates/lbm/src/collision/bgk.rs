@@ -2,7 +2,7 @@
 
 use super::{
     check_tau, collide_in_two_phases, guo_parts, scaled_equilibrium_parts, CellState, Collision,
-    Scaled, Slots, Smagorinsky,
+    GradientClosure, GradientModel, Scaled, Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -15,6 +15,7 @@ pub struct Bgk {
     tau: f32,
     omega: f32,
     smagorinsky: Option<Smagorinsky>,
+    gradient: Option<GradientClosure>,
 }
 
 impl Bgk {
@@ -25,6 +26,7 @@ impl Bgk {
             tau: tau as f32,
             omega: (1.0 / tau) as f32,
             smagorinsky: None,
+            gradient: None,
         })
     }
 
@@ -36,7 +38,16 @@ impl Bgk {
     /// Adds the Smagorinsky eddy viscosity with constant `cs`.
     pub fn with_smagorinsky(mut self, cs: f64) -> Result<Self, LbmError> {
         self.smagorinsky = Some(Smagorinsky::new(cs)?);
+        self.gradient = None;
         Ok(self)
+    }
+
+    /// Adds the eddy viscosity of a gradient-based model (WALE, Vreman) instead,
+    /// which the grid computes per cell between steps (docs/les.md).
+    pub fn with_gradient_closure(mut self, model: GradientClosure) -> Self {
+        self.gradient = Some(model);
+        self.smagorinsky = None;
+        self
     }
 
     /// Molecular relaxation time τ (lattice units).
@@ -47,10 +58,11 @@ impl Bgk {
 
 impl Collision for Bgk {
     fn name(&self) -> &'static str {
-        if self.smagorinsky.is_some() {
-            "bgk+smagorinsky"
-        } else {
-            "bgk"
+        match (self.smagorinsky, self.gradient.map(|g| g.model())) {
+            (Some(_), _) => "bgk+smagorinsky",
+            (_, Some(GradientModel::Wale)) => "bgk+wale",
+            (_, Some(GradientModel::Vreman)) => "bgk+vreman",
+            _ => "bgk",
         }
     }
 
@@ -64,7 +76,15 @@ impl Collision for Bgk {
     }
 
     fn variant(&self) -> usize {
-        self.smagorinsky.is_some() as usize
+        if self.gradient.is_some() {
+            2
+        } else {
+            self.smagorinsky.is_some() as usize
+        }
+    }
+
+    fn gradient_closure(&self) -> Option<GradientClosure> {
+        self.gradient
     }
 
     #[inline(always)]
@@ -79,12 +99,15 @@ impl Collision for Bgk {
         s: &CellState<V>,
         force: Option<[f32; 3]>,
     ) {
-        let omega = if VARIANT == 0 {
-            V::splat(self.omega)
-        } else {
-            // The eddy viscosity needs the whole non-equilibrium stress first.
-            let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
-            V::splat(1.0) / m.tau::<L, V, A>(self.tau, f, s)
+        let omega = match VARIANT {
+            0 => V::splat(self.omega),
+            1 => {
+                // The eddy viscosity needs the whole non-equilibrium stress first.
+                let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
+                V::splat(1.0) / m.tau::<L, V, A>(self.tau, f, s)
+            }
+            // τ = τ₀ + 3ν_t, ν_t from the kernel's field.
+            _ => V::splat(1.0) / V::splat(3.0).mul_add(s.nu_t, V::splat(self.tau)),
         };
         // Without a force the source terms are not even compiled into the chunk.
         match force {

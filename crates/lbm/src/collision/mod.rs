@@ -8,12 +8,14 @@
 
 mod bgk;
 pub mod cumulant;
+pub mod gradient_les;
 mod per_cell;
 mod smagorinsky;
 mod trt;
 
 pub use bgk::Bgk;
 pub use cumulant::Cumulant;
+pub use gradient_les::{GradientClosure, GradientModel};
 pub use per_cell::PerCell;
 pub use smagorinsky::Smagorinsky;
 pub use trt::{Trt, MAGIC_POISEUILLE_EXACT};
@@ -69,7 +71,9 @@ pub trait Collision: Sync {
     }
     /// Which compiled form of `relax_slots` this operator's options need: 0, or 1
     /// where an option changes the arithmetic (BGK and TRT: 1 with the Smagorinsky
-    /// eddy viscosity). The kernel instantiates its chunk loop per variant, so the
+    /// eddy viscosity, 2 with a per-cell eddy viscosity the kernel supplies in
+    /// [`CellState`], from [`Collision::gradient_closure`]; 2 only for two-phase
+    /// operators). The kernel instantiates its chunk loop per variant, so the
     /// option is tested once per run of chunks: tested in the loop, the LES branch
     /// raised the plain D3Q19 BGK chunk from 41.8 to 47.9 executed instructions per
     /// cell, and kept out of the pipelined loop it cost TRT + Smagorinsky 20 %.
@@ -89,6 +93,11 @@ pub trait Collision: Sync {
     ) {
         let _ = state;
         self.collide_slots::<L, V, A>(a, force);
+    }
+    /// The gradient-based LES model whose per-cell eddy viscosity the grid computes
+    /// between steps and hands to variant 2 ([`gradient_les`]), or `None`.
+    fn gradient_closure(&self) -> Option<GradientClosure> {
+        None
     }
     /// Whether the operator is defined on lattice `L`; an error says which lattice to
     /// use instead. Drivers ([`crate::FlowCase::new`]) call it before stepping.
@@ -206,7 +215,9 @@ pub(crate) fn collide_in_two_phases<L: Lattice, V: Real, A: Slots<V>, C: Collisi
         let s = col.state_slots::<L, V, A>(f, force);
         match col.variant() {
             0 => col.relax_slots::<L, V, A, 0>(f, &s, force),
-            _ => col.relax_slots::<L, V, A, 1>(f, &s, force),
+            1 => col.relax_slots::<L, V, A, 1>(f, &s, force),
+            // Without the kernel's field (an operator collided alone): ν_t = 0.
+            _ => col.relax_slots::<L, V, A, 2>(f, &s, force),
         }
     });
 }
@@ -226,6 +237,8 @@ pub struct CellState<V> {
     pub(crate) u3: [V; 3],
     /// 1/ρ, for the operators that need it again (a division costs several products)
     pub(crate) inv_rho: V,
+    /// Eddy viscosity of variant 2 (lattice units), set by the kernel; zero otherwise
+    pub(crate) nu_t: V,
 }
 
 #[inline(always)]
@@ -254,7 +267,25 @@ pub(crate) fn cell_state<L: Lattice, V: Real, A: Slots<V>>(
         base: drho - rho * usq15,
         u3: u.map(|a| V::splat(3.0) * a),
         inv_rho: inv,
+        nu_t: V::splat(0.0),
     }
+}
+
+/// `collide_slots` of a two-phase operator in variant 2 with eddy viscosity `nu_t`
+/// (lattice units); returns the cells' velocity for the gradient pass.
+#[inline(always)]
+pub(crate) fn collide_with_eddy_viscosity<L: Lattice, V: Real, A: Slots<V>, C: Collision>(
+    col: &C,
+    f: &mut A,
+    force: Option<[f32; 3]>,
+    nu_t: V,
+) -> [V; 3] {
+    with_known_force(force, |force| {
+        let mut s = col.state_slots::<L, V, A>(f, force);
+        s.nu_t = nu_t;
+        col.relax_slots::<L, V, A, 2>(f, &s, force);
+        s.u
+    })
 }
 
 /// Even and odd parts of the shifted equilibrium for direction `i` (its opposite has

@@ -86,3 +86,66 @@ impl Smagorinsky {
         V::splat(0.5) * (t0 + (t0 * t0 + V::splat(self.k) * pi * s.inv_rho).sqrt())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::collision::cell_state;
+    use crate::lattice::{D3Q19, D3Q27};
+
+    /// Shifted populations (f − w) of a cell with velocity `u` in the shear flow
+    /// u_x = γy at relaxation time `tau`: the equilibrium plus the Chapman–Enskog
+    /// non-equilibrium part −3τρ w_i c_ix c_iy γ, whose stress is Π_xy = −ρτγ/3.
+    fn sheared<L: Lattice>(u: [f64; 3], gamma: f64, tau: f64) -> Vec<f32> {
+        let rho = 1.0;
+        (0..L::Q)
+            .map(|i| {
+                let c = L::C[i].map(|v| v as f64);
+                let w = L::W[i];
+                let cu = c[0] * u[0] + c[1] * u[1] + c[2] * u[2];
+                let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                let feq = w * rho * (1.0 + 3.0 * cu + 4.5 * cu * cu - 1.5 * usq);
+                let neq = -3.0 * tau * rho * w * c[0] * c[1] * gamma;
+                (feq + neq - w) as f32
+            })
+            .collect()
+    }
+
+    /// The model solved from the non-equilibrium stress of a shear flow gives the
+    /// analytic eddy viscosity ν_t = C_s²|S|, |S| = √(2S:S) = γ, i.e.
+    /// τ = τ₀ + 3C_s²γ: the populations are built with that total τ, so the
+    /// quadratic must return it. Tolerance 1e-5 relative: f32 sums of 19 or 27
+    /// populations of O(0.1) carrying a stress of O(1e-3).
+    fn check<L: Lattice>() {
+        for (cs, gamma, tau0) in [(0.1, 0.01, 0.51), (0.17, 0.004, 0.5005), (0.2, 0.02, 0.8)] {
+            let m = Smagorinsky::new(cs).unwrap();
+            let want = tau0 + 3.0 * cs * cs * gamma;
+            let f = sheared::<L>([0.04, -0.01, 0.02], gamma, want);
+            let mut a = L::splat(0.0f32);
+            for i in 0..L::Q {
+                a[i] = f[i];
+            }
+            let s = cell_state::<L, f32, _>(&a, None);
+            let got = m.tau::<L, f32, _>(tau0 as f32, &a, &s) as f64;
+            assert!(
+                ((got - want) / (want - tau0)).abs() < 2e-3 && ((got - want) / want).abs() < 1e-5,
+                "{}: C_s {cs}, γ {gamma}: τ {got} vs {want}",
+                L::NAME
+            );
+        }
+    }
+
+    #[test]
+    fn eddy_viscosity_of_a_shear_flow_is_the_analytic_one() {
+        check::<D3Q19>();
+        check::<D3Q27>();
+    }
+
+    #[test]
+    fn constant_outside_its_range_is_refused() {
+        for cs in [0.0, -0.1, 0.51, f64::NAN, f64::INFINITY] {
+            assert!(Smagorinsky::new(cs).is_err(), "{cs}");
+        }
+        assert!(Smagorinsky::new(0.5).is_ok());
+    }
+}

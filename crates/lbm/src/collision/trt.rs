@@ -5,7 +5,7 @@
 
 use super::{
     check_tau, collide_in_two_phases, guo_parts, scaled_equilibrium_parts, CellState, Collision,
-    Scaled, Slots, Smagorinsky,
+    GradientClosure, GradientModel, Scaled, Slots, Smagorinsky,
 };
 use crate::lattice::Lattice;
 use crate::simd::Real;
@@ -23,6 +23,7 @@ pub struct Trt {
     omega_minus: f32,
     magic: f32,
     smagorinsky: Option<Smagorinsky>,
+    gradient: Option<GradientClosure>,
 }
 
 impl Trt {
@@ -43,6 +44,7 @@ impl Trt {
             omega_minus: (1.0 / tau_minus) as f32,
             magic: magic as f32,
             smagorinsky: None,
+            gradient: None,
         })
     }
 
@@ -54,7 +56,16 @@ impl Trt {
     /// Adds the Smagorinsky eddy viscosity (on τ⁺, keeping Λ fixed).
     pub fn with_smagorinsky(mut self, cs: f64) -> Result<Self, LbmError> {
         self.smagorinsky = Some(Smagorinsky::new(cs)?);
+        self.gradient = None;
         Ok(self)
+    }
+
+    /// Adds the eddy viscosity of a gradient-based model (WALE, Vreman) instead,
+    /// which the grid computes per cell between steps (docs/les.md).
+    pub fn with_gradient_closure(mut self, model: GradientClosure) -> Self {
+        self.gradient = Some(model);
+        self.smagorinsky = None;
+        self
     }
 
     /// Even relaxation time τ⁺ (lattice units).
@@ -65,10 +76,11 @@ impl Trt {
 
 impl Collision for Trt {
     fn name(&self) -> &'static str {
-        if self.smagorinsky.is_some() {
-            "trt+smagorinsky"
-        } else {
-            "trt"
+        match (self.smagorinsky, self.gradient.map(|g| g.model())) {
+            (Some(_), _) => "trt+smagorinsky",
+            (_, Some(GradientModel::Wale)) => "trt+wale",
+            (_, Some(GradientModel::Vreman)) => "trt+vreman",
+            _ => "trt",
         }
     }
 
@@ -82,7 +94,15 @@ impl Collision for Trt {
     }
 
     fn variant(&self) -> usize {
-        self.smagorinsky.is_some() as usize
+        if self.gradient.is_some() {
+            2
+        } else {
+            self.smagorinsky.is_some() as usize
+        }
+    }
+
+    fn gradient_closure(&self) -> Option<GradientClosure> {
+        self.gradient
     }
 
     #[inline(always)]
@@ -100,10 +120,15 @@ impl Collision for Trt {
         let (wp, wm) = match VARIANT {
             0 => (V::splat(self.omega_plus), V::splat(self.omega_minus)),
             _ => {
-                // The eddy viscosity needs the whole non-equilibrium stress first.
-                let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
                 let half = V::splat(0.5);
-                let tp = m.tau::<L, V, A>(self.tau_plus, f, s);
+                let tp = if VARIANT == 1 {
+                    // The eddy viscosity needs the whole non-equilibrium stress first.
+                    let m = self.smagorinsky.as_ref().unwrap_or(&Smagorinsky::OFF);
+                    m.tau::<L, V, A>(self.tau_plus, f, s)
+                } else {
+                    // τ⁺ = τ₀ + 3ν_t, ν_t from the kernel's field.
+                    V::splat(3.0).mul_add(s.nu_t, V::splat(self.tau_plus))
+                };
                 // ω⁻ = 1/(Λ/(τ⁺ − ½) + ½) = (τ⁺ − ½)/(Λ + ½(τ⁺ − ½)): one division,
                 // not two (with the 1/ρ reused in `tau`, the LES chunk went from
                 // four divisions to two).

@@ -350,3 +350,26 @@ fn les_variant_without_the_model_equals_the_plain_variant() {
         }
     }
 }
+
+/// The gradient-based closures (variant 2) through every kernel path: vector
+/// chunks, span tails, row ends, boundary cells, split tunnel rows, both storages.
+/// The eddy viscosity each cell reads and the velocity it stores must go to and
+/// come from that cell, or the fields (and the populations) differ.
+#[test]
+fn gradient_closures_match_oracle_bitwise() {
+    use crate::collision::{GradientClosure, GradientModel};
+    const W: usize = <crate::simd::Vector as crate::simd::Real>::LANES;
+    let wale = GradientClosure::new(GradientModel::Wale, 0.17).unwrap();
+    let vreman = GradientClosure::new(GradientModel::Vreman, 0.12).unwrap();
+    let trt = Trt::new(0.5005, 3.0 / 16.0)
+        .unwrap()
+        .with_gradient_closure(wale);
+    let bgk = Bgk::new(0.52).unwrap().with_gradient_closure(vreman);
+    assert_eq!((trt.variant(), bgk.variant()), (2, 2));
+    compare::<D3Q19, f32, _>(&trt, false, None);
+    compare::<D3Q19, f32, _>(&trt, true, Some([1e-5, -2e-5, 3e-6]));
+    compare::<D3Q19, f32, _>(&bgk, true, None);
+    compare_on::<D3Q19, f32, _>(&trt, Walls::Tunnel, Some([1e-5, 0.0, 0.0]));
+    compare_on::<D3Q27, F16s, _>(&bgk, Walls::Tunnel, None);
+    compare_on::<D3Q19, f32, _>(&trt, Walls::Narrow(W), None);
+}

@@ -3,6 +3,7 @@
 
 mod aa_matches_oracle;
 mod conservation;
+mod les_closures;
 mod poiseuille;
 mod reproducibility;
 mod stability;

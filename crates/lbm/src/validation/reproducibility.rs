@@ -2,9 +2,10 @@
 //! independent (AA pattern) and no reduction feeds back into the state.
 
 use super::{random_cell, Rng};
-use crate::{CellFlag, Grid, Trt, D3Q19};
+use crate::collision::{GradientClosure, GradientModel};
+use crate::{CellFlag, Collision, Grid, Trt, D3Q19};
 
-fn run(threads: usize) -> Vec<u32> {
+fn run<C: Collision>(threads: usize, col: &C) -> Vec<u32> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -25,12 +26,8 @@ fn run(threads: usize) -> Vec<u32> {
             }
         }
         g.set_body_force(Some([1e-5, 0.0, 0.0])).unwrap();
-        let col = Trt::new(0.52, 0.1875)
-            .unwrap()
-            .with_smagorinsky(0.16)
-            .unwrap();
         for _ in 0..21 {
-            g.step(&col);
+            g.step(col);
         }
         let mut out = Vec::new();
         for z in 0..dims[2] {
@@ -51,10 +48,24 @@ fn run(threads: usize) -> Vec<u32> {
 
 #[test]
 fn one_and_two_threads_give_bit_identical_fields() {
+    let smagorinsky = Trt::new(0.52, 0.1875)
+        .unwrap()
+        .with_smagorinsky(0.16)
+        .unwrap();
     assert!(
-        run(1) == run(2),
+        run(1, &smagorinsky) == run(2, &smagorinsky),
         "populations differ between 1 and 2 threads"
     );
+    // The gradient closures' pass runs in parallel too (one row per task).
+    for m in [GradientModel::Wale, GradientModel::Vreman] {
+        let col = Trt::new(0.52, 0.1875)
+            .unwrap()
+            .with_gradient_closure(GradientClosure::new(m, 0.16).unwrap());
+        assert!(
+            run(1, &col) == run(2, &col),
+            "{m:?}: 1 and 2 threads differ"
+        );
+    }
 }
 
 /// A wind tunnel (velocity inlet, sponge outlet, no-slip y walls, free-slip z walls)
