@@ -114,6 +114,9 @@ pub fn check(path: &Path, set: &[String]) -> anyhow::Result<()> {
         );
     }
     if let crate::case::AeroSpec::Lbm(s) = &case.file.aero {
+        for w in s.warnings() {
+            println!("warning: {w}");
+        }
         // The coupled run's cost is the flow's: the quasi-steady loop's sample (no
         // aerodynamics, integrator.dt steps) would say nothing about it.
         let plan = super::coupled::FlowPlan::new(&case, s)?;

@@ -32,7 +32,7 @@ use super::driver::{drive, AeroModel, StepPlan};
 use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::loop_state::{CoupledCarry, CoupledResume, CoupledView, COUPLED_SECTIONS_VERSION};
 use super::simulate::{Outcome, Resume, RowSink, SimOptions};
-use crate::case::lbm_settings::{CollisionName, LbmSettings, RefillName, Sides};
+use crate::case::lbm_settings::{LbmSettings, RefillName, Sides};
 use crate::case::{AeroSpec, Case};
 use crate::frames::{q_gw, r_gw};
 use crate::output::snapshots::{FlowView, Snapshots};
@@ -129,11 +129,7 @@ impl FlowPlan {
                 u.tau,
                 u.nu_lattice,
                 u.reynolds,
-                match s.collision {
-                    CollisionName::Cumulant => ", cumulant (no Smagorinsky term)".to_string(),
-                    _ if s.smagorinsky > 0.0 => format!(", Smagorinsky C_s = {}", s.smagorinsky),
-                    _ => String::new(),
-                }
+                s.describe_closure()
             ),
             format!(
                 "  lbm: flow dt = {:.4e} s, {} hold + {} run steps, {} dynamics sub-steps per flow step (h = {:.3e} s)",

@@ -33,7 +33,7 @@ use super::coupled::{domain_boundaries, FlowPlan};
 use super::lbm_collision::{lattice_of, with_collision, WithCollision};
 use super::run::parse_overrides;
 use super::sweep::parse_range;
-use crate::case::lbm_settings::{CollisionName, LbmSettings};
+use crate::case::lbm_settings::LbmSettings;
 use crate::case::{AeroSpec, Case, CaseSource};
 use crate::output::static_table::{self, StaticRow};
 
@@ -768,7 +768,7 @@ fn provenance(case: &Case, tunnel: &Tunnel, stop: &StopRule, set: &[String]) -> 
             "lbm: {} {:?}{}, {} cells per L ({} × {} × {} = {} cells, domain {:?} L, {:?} sides), lattice speed {} (Mach {:.3}), tau {:.6}, Re(L) = {:.4e}",
             lattice_of(s).0,
             s.collision,
-            if s.smagorinsky > 0.0 && s.collision != CollisionName::Cumulant { format!(" + Smagorinsky C_s {}", s.smagorinsky) } else { String::new() },
+            s.describe_closure(),
             u.cells_per_length,
             n[0], n[1], n[2],
             tunnel.plan.spec.cells(),
