@@ -30,6 +30,7 @@ pub mod moving_body;
 pub mod obstacle;
 pub mod output;
 pub mod reference;
+pub mod refinement;
 pub mod simd;
 pub mod snapshot;
 pub mod storage;
