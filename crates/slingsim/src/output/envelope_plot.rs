@@ -5,7 +5,7 @@ use std::path::Path;
 
 use plotters::prelude::*;
 
-use super::plots::{err, range, register_fonts, PlotResult, COLOURS};
+use super::plots::{atomically, err, range, register_fonts, PlotResult, COLOURS};
 use crate::envelope::modes::MODE_NAMES;
 
 /// The damping ratios of one parameter combination: per mode, (speed, ζ) points.
@@ -17,6 +17,15 @@ pub struct ZetaSeries {
 /// Draws `envelope.png`. `safe` is (parameter value, safe speed) for the first swept
 /// parameter, drawn as a second panel when present.
 pub fn envelope_png(
+    path: &Path,
+    speed_label: &str,
+    series: &[ZetaSeries],
+    safe: Option<(&str, &[(f64, f64)])>,
+) -> PlotResult {
+    atomically(path, |tmp| draw(tmp, speed_label, series, safe))
+}
+
+fn draw(
     path: &Path,
     speed_label: &str,
     series: &[ZetaSeries],

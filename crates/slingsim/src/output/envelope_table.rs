@@ -77,7 +77,16 @@ pub fn write(
     n_cables: usize,
     rows: &[EnvelopeRow],
 ) -> std::io::Result<()> {
-    let mut out = std::io::BufWriter::new(std::fs::File::create(path)?);
+    lbm::output::write_atomic(path, |out| write_rows(out, param_names, n_cables, rows))
+        .map_err(std::io::Error::other)
+}
+
+fn write_rows(
+    out: &mut impl Write,
+    param_names: &[String],
+    n_cables: usize,
+    rows: &[EnvelopeRow],
+) -> std::io::Result<()> {
     let h = header(param_names, n_cables);
     writeln!(out, "{}", h.join(","))?;
     let num = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();

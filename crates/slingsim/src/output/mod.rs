@@ -93,7 +93,9 @@ mod tests {
                 }
             }
             // A plot is drawn into the temporary file the helper hands it.
-            if text.contains("BitMapBackend::new(") && !text.contains("write_atomic_via(") {
+            // (`plots::atomically` wraps `write_atomic_via` for the plot modules.)
+            let via = text.contains("write_atomic_via(") || text.contains("atomically(path");
+            if text.contains("BitMapBackend::new(") && !via {
                 bad.push(format!(
                     "{rel}: BitMapBackend::new( outside write_atomic_via"
                 ));

@@ -140,7 +140,7 @@ pub fn history_png(
 
 /// Draws a picture with `draw` into the temporary file of `path`, then moves it over
 /// `path` ([`lbm::output::write_atomic_via`]).
-fn atomically(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> PlotResult {
+pub(super) fn atomically(path: &Path, draw: impl FnOnce(&Path) -> PlotResult) -> PlotResult {
     lbm::output::write_atomic_via(path, |tmp| draw(tmp).map_err(std::io::Error::other)).map_err(err)
 }
 
