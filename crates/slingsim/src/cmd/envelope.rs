@@ -20,17 +20,9 @@ use crate::output::envelope_table::{self, EnvelopeRow};
 /// Arguments of `envelope`.
 #[derive(Debug, clap::Args)]
 pub struct EnvelopeArgs {
-    /// Case file (TOML), quasi-steady aerodynamics.
-    pub case: PathBuf,
-    /// Speeds A:B:STEP (inclusive), in the case's speed unit.
-    #[arg(long)]
-    pub speeds: Option<String>,
-    /// A swept field key.path=A:B:STEP (at most two; cartesian product with the speeds).
-    #[arg(long = "param", value_name = "KEY=A:B:STEP")]
-    pub param: Vec<String>,
-    /// Override a field for every point: key.path=value (repeatable).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    pub set: Vec<String>,
+    /// Case file (quasi-steady aerodynamics) and its points.
+    #[command(flatten)]
+    pub points: super::sweep::PointArgs,
     /// Length of each time-domain run, s; default the case's run.duration.
     #[arg(long)]
     pub duration: Option<f64>,
@@ -86,8 +78,8 @@ pub fn envelope(args: &EnvelopeArgs) -> anyhow::Result<()> {
             }
         }
     }
-    let source = CaseSource::read(&args.case)?;
-    let mut base = parse_overrides(&args.set)?;
+    let source = CaseSource::read(&args.points.case)?;
+    let mut base = parse_overrides(&args.points.set)?;
     if args.climb_deg.is_some() || args.sideslip_deg.is_some() {
         base.push(Override::new(
             "air.direction",
@@ -99,7 +91,7 @@ pub fn envelope(args: &EnvelopeArgs) -> anyhow::Result<()> {
     }
     let case0 = Case::from_source(&source, &base)?;
     crate::envelope::Model::new(&case0)?;
-    let grid = Grid::new(&case0, args.speeds.as_deref(), &args.param)?;
+    let grid = Grid::new(&case0, args.points.speeds.as_deref(), &args.points.param)?;
     // Every swept path must exist: build the case once per parameter at its first value.
     for (key, values) in &grid.params {
         let mut ov = base.clone();
@@ -158,7 +150,10 @@ pub fn envelope(args: &EnvelopeArgs) -> anyhow::Result<()> {
             .unwrap_or_default();
         bail!(
             "--speeds {}: no trim at any point of the range (at {} {}: {first})",
-            args.speeds.as_deref().unwrap_or("(the case's speed)"),
+            args.points
+                .speeds
+                .as_deref()
+                .unwrap_or("(the case's speed)"),
             rows.first().map_or(0.0, |r| r.speed),
             unit.label()
         );
@@ -325,10 +320,12 @@ mod tests {
 
     fn args(speeds: &str, param: &[&str], set: &[&str]) -> EnvelopeArgs {
         EnvelopeArgs {
-            case: Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/conex-25mph.toml"),
-            speeds: Some(speeds.into()),
-            param: param.iter().map(|s| s.to_string()).collect(),
-            set: set.iter().map(|s| s.to_string()).collect(),
+            points: super::super::sweep::PointArgs {
+                case: Path::new(env!("CARGO_MANIFEST_DIR")).join("../../cases/conex-25mph.toml"),
+                speeds: Some(speeds.into()),
+                param: param.iter().map(|s| s.to_string()).collect(),
+                set: set.iter().map(|s| s.to_string()).collect(),
+            },
             duration: Some(1.0),
             perturb_deg: 2.0,
             climb_deg: None,

@@ -20,9 +20,9 @@ use crate::case::{AeroSpec, Case, CaseSource, Override};
 use crate::output::plots::{self, SweepSeries};
 use crate::output::sweep_table::{self, SweepRow};
 
-/// Arguments of `sweep`.
+/// The case and its grid of points, shared by `sweep` and `envelope`.
 #[derive(Debug, clap::Args)]
-pub struct SweepArgs {
+pub struct PointArgs {
     /// Case file (TOML).
     pub case: PathBuf,
     /// Speeds A:B:STEP (inclusive), in the case's speed unit.
@@ -34,6 +34,13 @@ pub struct SweepArgs {
     /// Override a field for every point: key.path=value (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
+}
+
+/// Arguments of `sweep`.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub points: PointArgs,
     /// Output folder; default out/<case stem>-sweep.
     #[arg(long)]
     pub out: Option<PathBuf>,
@@ -63,7 +70,8 @@ pub fn parse_range(what: &str, text: &str) -> anyhow::Result<Vec<f64>> {
 }
 
 /// Runs the `sweep` command.
-pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
+pub fn sweep(sweep_args: &SweepArgs) -> anyhow::Result<()> {
+    let args = &sweep_args.points;
     let source = CaseSource::read(&args.case)?;
     let base = parse_overrides(&args.set)?;
     // The base case must be valid on its own (and tells the speed unit).
@@ -90,7 +98,7 @@ pub fn sweep(args: &SweepArgs) -> anyhow::Result<()> {
             .collect()
     };
     let wall = started.elapsed().as_secs_f64();
-    let out = args
+    let out = sweep_args
         .out
         .clone()
         .unwrap_or_else(|| Path::new("out").join(format!("{}-sweep", source.stem())));
