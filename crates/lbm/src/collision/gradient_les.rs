@@ -213,7 +213,7 @@ impl LesField {
     /// differences, one-sided beside a non-fluid neighbour (its velocity, a wall's
     /// or an inlet's, is not stored), none across two; periodic wrap as the kernel.
     pub fn update(&mut self, model: &GradientClosure, flags: &[CellFlag], dims: [usize; 3]) {
-        let [nx, ny, nz] = dims;
+        let [nx, ny, _] = dims;
         let u = &self.u;
         self.nu_t
             .par_chunks_mut(nx)
@@ -248,7 +248,6 @@ impl LesField {
                     *out = model.nu_t(g);
                 }
             });
-        let _ = nz;
     }
 }
 
