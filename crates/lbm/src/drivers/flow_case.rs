@@ -346,26 +346,26 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
     }
 
     fn apply_sponge(&mut self, ramp: f32) -> Result<(), LbmError> {
-        for k in 0..self.sponge.len() {
-            let s = self.sponge[k];
-            let u = s.target.map(|v| v * ramp);
-            let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-            for i in 0..L::Q {
-                // A missing direction's slot holds the population of the opposite
-                // direction (halfway bounce-back); relax it towards that equilibrium.
-                let d = if s.missing & (1 << i) != 0 {
-                    opposite(i)
-                } else {
-                    i
-                };
-                let c = L::C[d];
-                let cu = c[0] as f32 * u[0] + c[1] as f32 * u[1] + c[2] as f32 * u[2];
-                let geq = L::w32(d) * (3.0 * cu + 4.5 * cu * cu - 1.5 * usq);
-                let g = self.grid.shifted_population_at(s.cell, i)?;
-                self.grid
-                    .set_shifted_population_at(s.cell, i, g + s.sigma * (geq - g))?;
-            }
-        }
-        Ok(())
+        self.grid.par_rewrite_cells(
+            &self.sponge,
+            |s| s.cell,
+            |s, g| {
+                let u = s.target.map(|v| v * ramp);
+                let usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
+                for (i, gi) in g.iter_mut().enumerate() {
+                    // A missing direction's slot holds the population of the opposite
+                    // direction (halfway bounce-back); relax it towards that equilibrium.
+                    let d = if s.missing & (1 << i) != 0 {
+                        opposite(i)
+                    } else {
+                        i
+                    };
+                    let c = L::C[d];
+                    let cu = c[0] as f32 * u[0] + c[1] as f32 * u[1] + c[2] as f32 * u[2];
+                    let geq = L::w32(d) * (3.0 * cu + 4.5 * cu * cu - 1.5 * usq);
+                    *gi += s.sigma * (geq - *gi);
+                }
+            },
+        )
     }
 }

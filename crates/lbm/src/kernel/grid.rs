@@ -279,6 +279,60 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
         Ok(())
     }
 
+    /// Rewrites the shifted populations of the listed cells between steps, in
+    /// parallel: `f(item, g)` gets the Q populations of `cell(item)` (lattice.rs order)
+    /// and changes them in place. Cells must be strictly increasing and in range:
+    /// every (cell, direction) owns one slot in either AA parity, so distinct cells
+    /// write disjoint slots and the result is the same for any thread count.
+    pub fn par_rewrite_cells<T, C, F>(&mut self, items: &[T], cell: C, f: F) -> Result<(), LbmError>
+    where
+        T: Sync,
+        C: Fn(&T) -> usize + Sync,
+        F: Fn(&T, &mut [f32]) + Sync,
+    {
+        use rayon::prelude::*;
+        let n = self.cells();
+        let mut last = None;
+        for it in items {
+            let c = cell(it);
+            if c >= n || last.is_some_and(|l| c <= l) {
+                return Err(LbmError::InvalidParameter {
+                    name: "par_rewrite_cells cell list",
+                    value: c as f64,
+                    fix: "list distinct in-range cells in increasing order",
+                });
+            }
+            last = Some(c);
+        }
+        let ptr = SyncPtr(self.f.as_mut_ptr());
+        let this = &*self;
+        items.par_chunks(1024).for_each(|chunk| {
+            let mut g = [0.0f32; 27];
+            let mut slots = [0usize; 27];
+            for it in chunk {
+                let c = cell(it);
+                let (x, y, z) = (
+                    c % this.nx,
+                    (c / this.nx) % this.ny,
+                    c / (this.nx * this.ny),
+                );
+                for i in 0..L::Q {
+                    slots[i] = this.slot(x, y, z, i);
+                    // SAFETY: slot() is in bounds of `f`; no other chunk touches this
+                    // cell's slots (distinct cells, checked above), and `this` only
+                    // reads the flags, never `f`.
+                    g[i] = unsafe { (*ptr.get().add(slots[i])).decode() };
+                }
+                f(it, &mut g[..L::Q]);
+                for i in 0..L::Q {
+                    // SAFETY: as above.
+                    unsafe { *ptr.get().add(slots[i]) = S::encode(g[i]) };
+                }
+            }
+        });
+        Ok(())
+    }
+
     fn coords_checked(&self, cell: usize, i: usize) -> Result<(usize, usize, usize), LbmError> {
         if cell >= self.cells() {
             return Err(LbmError::OutOfRange {
@@ -609,7 +663,62 @@ mod state;
 
 #[cfg(test)]
 mod tests {
-    use super::direction_stride;
+    use super::{direction_stride, Grid};
+    use crate::{Bgk, CellFlag, D3Q19};
+
+    /// The parallel rewrite reaches the same slots as the checked one-population
+    /// accessors in both AA parities (next to a solid cell, whose links bounce back),
+    /// and refuses a cell list that is out of order.
+    #[test]
+    fn par_rewrite_cells_matches_the_one_population_accessors() {
+        let mut a = Grid::<D3Q19>::new([6, 5, 4]).unwrap();
+        a.set_flag([2, 2, 2], CellFlag::SOLID).unwrap();
+        let mut b = Grid::<D3Q19>::new([6, 5, 4]).unwrap();
+        b.set_flag([2, 2, 2], CellFlag::SOLID).unwrap();
+        let col = Bgk::new(0.8).unwrap();
+        let cells = [1usize, 7, 13, 14, 15, 75, 119];
+        for parity in 0..2 {
+            if parity == 1 {
+                a.step(&col);
+                b.step(&col);
+            }
+            a.par_rewrite_cells(
+                &cells,
+                |&c| c,
+                |&c, g| {
+                    for (i, v) in g.iter_mut().enumerate() {
+                        *v = 0.5 * *v + 1e-3 * (c * 19 + i) as f32;
+                    }
+                },
+            )
+            .unwrap();
+            for &c in &cells {
+                for i in 0..19 {
+                    let v = b.shifted_population_at(c, i).unwrap();
+                    b.set_shifted_population_at(c, i, 0.5 * v + 1e-3 * (c * 19 + i) as f32)
+                        .unwrap();
+                }
+            }
+            for c in 0..a.cells() {
+                for i in 0..19 {
+                    assert_eq!(
+                        a.shifted_population_at(c, i).unwrap().to_bits(),
+                        b.shifted_population_at(c, i).unwrap().to_bits(),
+                        "parity {parity}, cell {c}, direction {i}"
+                    );
+                }
+            }
+        }
+        assert!(a
+            .par_rewrite_cells(&[7usize, 3], |&c| c, |_, _| {})
+            .is_err());
+        assert!(a
+            .par_rewrite_cells(&[7usize, 7], |&c| c, |_, _| {})
+            .is_err());
+        assert!(a
+            .par_rewrite_cells(&[a.cells()], |&c| c, |_, _| {})
+            .is_err());
+    }
 
     /// Every stride keeps vectors aligned, leaves room for N cells, wastes less than one
     /// L1 way, and puts the 19 D3Q19 streams of one x on 19 different L1 sets at least

@@ -204,10 +204,14 @@ pub(crate) fn cell_rho_u<L: Lattice, S: Storage>(
     grid: &Grid<L, S>,
     cell: usize,
 ) -> (f32, [f32; 3]) {
+    // One coordinate computation for all Q loads (this runs for every outlet link).
+    let Ok(f) = grid.shifted_populations(coords(grid.dims(), cell)) else {
+        return (1.0, [0.0; 3]);
+    };
     let mut d = 0.0f32;
     let mut j = [0.0f32; 3];
     for i in 0..L::Q {
-        let v = g(grid, cell, i);
+        let v = f[i];
         d += v;
         for a in 0..3 {
             j[a] += v * L::C[i][a] as f32;
