@@ -56,6 +56,26 @@ fn stop_and_resume_matches(name: &str, scheme: &str) {
     );
 }
 
+/// The checkpoint written right after the hold is at coupling step 0: a run killed
+/// before its next checkpoint resumes from it, and must go on from the held flow, not
+/// hold it a second time (it did: the history changed from the second row on).
+#[test]
+fn coupled_resume_from_the_checkpoint_after_the_hold_does_not_hold_again() {
+    let dir = scratch("coupled_resume_after_hold");
+    let (full, part) = (dir.join("full"), dir.join("part"));
+    ok(run(&full, &["run.duration=0.005"]));
+    // One flow step (the shortest run), then back to its step-0 checkpoint, as if the
+    // run had been killed before the step-1 checkpoint replaced it.
+    ok(run(&part, &["run.duration=0.00001"]));
+    std::fs::copy(
+        part.join("checkpoint.prev.bin"),
+        part.join("checkpoint.bin"),
+    )
+    .unwrap();
+    ok(resume(&part, &["run.duration=0.005"]));
+    assert_same_run(&full, &part);
+}
+
 /// AB5 (the quick case's scheme) carries four past derivatives across the checkpoint.
 #[test]
 fn coupled_stop_and_resume_is_bit_identical_ab5() {

@@ -39,8 +39,14 @@ pub trait AeroModel {
     /// Takes back the model's part of a checkpoint at coupling step `step` (a flow),
     /// before the loop goes on; a checkpoint that does not fit is refused.
     fn restore(&mut self, step: u64, coupled: Option<CoupledResume>) -> anyhow::Result<()>;
-    /// Before the release of a fresh run (a flow: the hold while its wake develops).
-    fn start(&mut self) -> Result<(), String> {
+    /// The share of a fresh run's work done by [`Self::start`] (a flow's hold: its
+    /// steps over all flow steps), so that progress counts the hold too.
+    fn hold_share(&self) -> f64 {
+        0.0
+    }
+    /// Before the release of a fresh run (a flow: the hold while its wake develops);
+    /// `progress` takes the fraction of it done.
+    fn start(&mut self, _progress: &mut dyn FnMut(f64)) -> Result<(), String> {
         Ok(())
     }
     /// Whether a checkpoint right after [`Self::start`] is worth writing (a hold can be
@@ -191,6 +197,7 @@ pub fn drive(
         tensions: Vec::with_capacity(case.sling.cable_count()),
     };
     let mut start = 0;
+    let fresh = resume.is_none();
     if let Some(mut r) = resume {
         let [state] = r.carry.states[..] else {
             anyhow::bail!(
@@ -265,8 +272,11 @@ pub fn drive(
             .map_err(|e| format!("cannot write checkpoint: {e}"))
     };
 
-    if start == 0 {
-        match aero.start() {
+    // A resumed run, even one resumed from the checkpoint right after the hold (step
+    // 0), has no hold left: it neither repeats it nor counts it in the progress.
+    let share = if fresh { aero.hold_share() } else { 0.0 };
+    if fresh {
+        match aero.start(&mut |f| progress(share * f)) {
             Ok(()) => {
                 record(0, 0.0, &states[0], aero, &mut rec, sink, &mut error);
                 if checkpoint_every > 0 && error.is_none() && aero.checkpoint_after_start() {
@@ -319,7 +329,7 @@ pub fn drive(
             }
         }
         if n % report_every == 0 {
-            progress(n as f64 / n_steps as f64);
+            progress(share + (1.0 - share) * n as f64 / n_steps as f64);
         }
     }
     aero.finish(steps_done - start, loop_started.elapsed().as_secs_f64());

@@ -121,10 +121,15 @@ impl AeroModel for CoupledAero<'_> {
         Ok(())
     }
 
-    fn start(&mut self) -> Result<(), String> {
+    fn hold_share(&self) -> f64 {
+        let (hold, run) = (self.plan.hold_steps, self.plan.run_steps);
+        hold as f64 / (hold + run).max(1) as f64
+    }
+
+    fn start(&mut self, progress: &mut dyn FnMut(f64)) -> Result<(), String> {
         let steps = self.plan.hold_steps;
         let th = Instant::now();
-        let held = self.flow.hold(steps);
+        let held = self.flow.hold(steps, progress);
         let wall = th.elapsed().as_secs_f64();
         self.hold = Hold::Ran {
             steps,

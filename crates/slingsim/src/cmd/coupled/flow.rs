@@ -18,7 +18,8 @@ use crate::output::snapshots::{FlowView, Snapshots};
 
 /// The flow of one coupled run, erased over the collision operator (and lattice).
 pub(super) trait CoupledFlow {
-    fn hold(&mut self, steps: u64) -> anyhow::Result<()>;
+    /// `steps` flow steps with the body held; `progress` takes the fraction done.
+    fn hold(&mut self, steps: u64, progress: &mut dyn FnMut(f64)) -> anyhow::Result<()>;
     /// One flow step with the body at `st`; lattice force of the step (G, about CG).
     fn moving_step(
         &mut self,
@@ -60,9 +61,13 @@ struct Flow<L: Lattice, C: Collision> {
 }
 
 impl<L: Lattice, C: Collision> CoupledFlow for Flow<L, C> {
-    fn hold(&mut self, steps: u64) -> anyhow::Result<()> {
-        for _ in 0..steps {
+    fn hold(&mut self, steps: u64, progress: &mut dyn FnMut(f64)) -> anyhow::Result<()> {
+        let every = (steps / 200).max(1);
+        for n in 1..=steps {
             self.case.step()?;
+            if n % every == 0 {
+                progress(n as f64 / steps as f64);
+            }
         }
         Ok(())
     }

@@ -123,7 +123,7 @@ impl FlowPlan {
         let st = case.initial;
         let t0 = Instant::now();
         let k = 10;
-        sample.hold(k)?;
+        sample.hold(k, &mut |_| {})?;
         let held = t0.elapsed().as_secs_f64() / k as f64;
         let t1 = Instant::now();
         let mut moved = st;
