@@ -98,12 +98,12 @@ fn quietness<L: Lattice, C: Collision>(
     wall_rows: usize,
 ) -> (f64, f64) {
     let dims = g.dims;
-    let m = case.grid.macro_fields();
+    let m = case.macro_fields();
     let fluid: Vec<bool> = case.grid.flags().iter().map(|f| f.is_fluid()).collect();
     let z = dims[2] / 2;
     let w = vorticity_plane(&m.u, &fluid, dims, z);
     let front = g.centre[0] - g.half[0];
-    let (x0, x1) = (3.5, front - cells);
+    let (x0, x1) = (env("INLET_X0", 3.5), env("INLET_X1", front - cells));
     let mut inflow = Vec::new();
     let mut peak = 0.0f64;
     for y in 1 + wall_rows..dims[1] - 1 - wall_rows {
@@ -111,6 +111,9 @@ fn quietness<L: Lattice, C: Collision>(
             let v = w[x + dims[0] * y];
             let (px, py) = (x as f64, y as f64);
             if px >= x0 && px <= x1 {
+                if std::env::var("INLET_DUMP").is_ok() && v > 5e-3 {
+                    println!("    dump x {x} y {y} |w| {v:.3e}");
+                }
                 inflow.push(v);
             }
             let near = (px - g.centre[0]).abs() <= g.half[0] + 2.0
@@ -176,7 +179,7 @@ fn run<L: Lattice, C: Collision>(
             quiet.push((done, p99, peak));
         }
     }
-    let m = case.grid.macro_fields();
+    let m = case.macro_fields();
     let fluid = case.grid.flags().iter().map(|f| f.is_fluid());
     let [nx, ny, nz] = g.dims;
     let in_core = |i: usize| {
@@ -221,7 +224,8 @@ fn env(name: &str, default: f64) -> f64 {
 }
 
 /// Diagnosis runs (INLET_OP = trt|bgk|cumulant, INLET_CS, INLET_SIDES = free|tunnel,
-/// INLET_U, INLET_NU, INLET_STEPS, INLET_RAMP, INLET_BODY).
+/// INLET_U, INLET_NU, INLET_STEPS, INLET_RAMP, INLET_BODY; INLET_X0 and INLET_X1 move
+/// the inflow region, INLET_DUMP prints its cells with |ω| > 5e-3).
 #[test]
 #[ignore]
 fn inlet_diagnosis() {

@@ -12,7 +12,7 @@ use crate::physics::boundary::{DomainBoundaries, FaceKind, SubstitutionHook};
 use crate::physics::forces::{cross, link_momentum, ForceTorque};
 use crate::physics::geometry::GridSpec;
 use crate::physics::obstacle::Obstacle;
-use crate::{CellFlag, LbmError};
+use crate::{CellFlag, LbmError, MacroFields};
 use rayon::prelude::*;
 
 /// One sponge cell: linear index, relaxation rate, target velocity before the ramp.
@@ -343,6 +343,24 @@ impl<L: Lattice, C: Collision, S: Storage> FlowCase<L, C, S> {
         let h = self.grid.body_force().unwrap_or([0.0; 3]);
         let rho = 1.0 + d;
         Ok((rho, std::array::from_fn(|a| (j[a] + 0.5 * h[a]) / rho)))
+    }
+
+    /// ρ and u of every cell with the boundary rules applied: the fields the next
+    /// collision sees, next to inlets, outlets, free-slip walls and bodies too.
+    pub fn macro_fields(&self) -> MacroFields {
+        let mut m = self.grid.macro_fields();
+        let dims = self.grid.dims();
+        let mut last = usize::MAX;
+        for r in &self.rules {
+            if r.cell != last {
+                last = r.cell;
+                // In range by construction (the rules were built on this grid).
+                if let Ok((rho, u)) = self.macroscopic(coords(dims, r.cell)) {
+                    (m.rho[r.cell], m.u[r.cell]) = (rho, u);
+                }
+            }
+        }
+        m
     }
 
     fn apply_sponge(&mut self, ramp: f32) -> Result<(), LbmError> {

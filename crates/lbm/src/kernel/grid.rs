@@ -459,7 +459,9 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
         ))
     }
 
-    /// ρ and u of every cell (see [`MacroFields`]).
+    /// ρ and u of every cell (see [`MacroFields`]) from the stored populations: in a
+    /// cell next to a boundary whose missing populations a rule rebuilds, this is the
+    /// plain bounce-back state; [`crate::FlowCase::macro_fields`] applies the rules.
     pub fn macro_fields(&self) -> MacroFields {
         let n = self.cells();
         let mut rho = vec![1.0f32; n];
