@@ -31,9 +31,15 @@ fn tiny_run(name: &str, extra: &[&str]) -> PathBuf {
 
 #[test]
 fn coupled_lbm_run_gives_a_bluff_body_drag_in_body_axes() {
+    // TRT + Smagorinsky (D3Q19): the shipped cases run the cumulant, tested below.
     let dir = tiny_run(
         "coupled-lbm-tiny",
-        &["run.duration=0.02", "run.output_every=0.001"],
+        &[
+            "run.duration=0.02",
+            "run.output_every=0.001",
+            "aero.collision=trt",
+            "aero.smagorinsky=0.2",
+        ],
     );
     let s = summary(&dir);
     assert_eq!(s["aero_model"], "lbm");

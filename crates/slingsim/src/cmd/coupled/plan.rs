@@ -7,11 +7,11 @@ use std::time::Instant;
 
 use dynamics::BodyState;
 use lbm::physics::geometry::{GridSpec, Pose};
-use lbm::physics::units::{memory_bytes, PopulationPrecision, UnitSystem};
+use lbm::physics::units::{memory_bytes, PopulationPrecision, UnitSystem, UnitWarning};
 use nalgebra::Vector3;
 
 use super::flow::case_with;
-use crate::case::lbm_settings::LbmSettings;
+use crate::case::lbm_settings::{CollisionName, LbmSettings, LesName};
 use crate::case::{AeroSpec, Case};
 use crate::cmd::lbm_collision::lattice_of;
 use crate::frames::{q_gw, r_gw};
@@ -115,8 +115,13 @@ impl FlowPlan {
                 u.dt, self.hold_steps, self.run_steps, self.substeps, u.dt / f64::from(self.substeps)
             ),
         ];
+        // τ near ½ is what an LES or the cumulant is for: the warning (which advises
+        // one) is for the plain operators only.
+        let plain = s.collision != CollisionName::Cumulant && s.closure() == LesName::None;
         for w in &u.warnings {
-            out.push(format!("  lbm warning: {w}"));
+            if plain || !matches!(w, UnitWarning::TauNearHalf { .. }) {
+                out.push(format!("  lbm warning: {w}"));
+            }
         }
         // Timing sample: 10 held and 10 moving steps.
         let mut sample = case_with(case, s, self)?;
