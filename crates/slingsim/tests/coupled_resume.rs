@@ -179,10 +179,10 @@ fn check_of_a_coupled_case_reports_flow_cost_and_checkpoint_size() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(!out.contains("run cost"), "{out}");
     assert!(out.contains("lbm cost:"), "{out}");
-    // 34·26·26 = 22 984 cells: 19 populations of 4 bytes over the padded stride
-    // (23 000 cells) are 1.67 MiB.
+    // 34·26·26 = 22 984 cells: the case's cumulant runs D3Q27, and 27 populations of
+    // 4 bytes over the padded stride (23 984 cells) are 2.47 MiB.
     assert!(
-        out.contains("MiB per file on disk (populations 1.7 MiB"),
+        out.contains("MiB per file on disk (populations 2.5 MiB"),
         "{out}"
     );
 }
