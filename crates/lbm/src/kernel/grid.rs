@@ -307,15 +307,10 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
         let ptr = SyncPtr(self.f.as_mut_ptr());
         let this = &*self;
         items.par_chunks(1024).for_each(|chunk| {
-            let mut g = [0.0f32; 27];
-            let mut slots = [0usize; 27];
+            let mut g = L::splat(0.0f32);
+            let mut slots = L::splat(0usize);
             for it in chunk {
-                let c = cell(it);
-                let (x, y, z) = (
-                    c % this.nx,
-                    (c / this.nx) % this.ny,
-                    c / (this.nx * this.ny),
-                );
+                let (x, y, z) = this.xyz(cell(it));
                 for i in 0..L::Q {
                     slots[i] = this.slot(x, y, z, i);
                     // SAFETY: slot() is in bounds of `f`; no other chunk touches this
@@ -323,7 +318,7 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
                     // reads the flags, never `f`.
                     g[i] = unsafe { (*ptr.get().add(slots[i])).decode() };
                 }
-                f(it, &mut g[..L::Q]);
+                f(it, g.as_mut());
                 for i in 0..L::Q {
                     // SAFETY: as above.
                     unsafe { *ptr.get().add(slots[i]) = S::encode(g[i]) };
@@ -351,9 +346,14 @@ impl<L: Lattice, S: Storage> Grid<L, S> {
                 want: L::Q,
             });
         }
-        let x = cell % self.nx;
+        Ok(self.xyz(cell))
+    }
+
+    /// (x, y, z) of the linear index `cell` (x fastest); unchecked.
+    #[inline]
+    fn xyz(&self, cell: usize) -> (usize, usize, usize) {
         let r = cell / self.nx;
-        Ok((x, r % self.ny, r / self.ny))
+        (cell % self.nx, r % self.ny, r / self.ny)
     }
 
     /// Shifted post-collision population g*_i = f*_i − w_i of the cell with linear
