@@ -115,6 +115,10 @@ fn kick<L: Lattice, C: Collision>(case: &mut FlowCase<L, C>, s: &Setup, dv: f32)
 #[derive(Debug)]
 struct Shedding {
     st: f64,
+    /// Strouhal number of the lift spectrum's peak (Hann window over the steps after
+    /// `from`, evaluated every 0.001 in St from 0.02 to 0.6): the robust one for a
+    /// turbulent lift whose crossings are irregular.
+    st_peak: f64,
     cd: f64,
     cl_rms: f64,
     cl_amp: f64,
@@ -134,16 +138,32 @@ fn coefficients(h: &[Vec<ForceTorque>], s: &Setup) -> Vec<[f64; 3]> {
 }
 
 /// Strouhal number from the lift signal over whole cycles: upward crossings of the
-/// lift through its mean after step `from`; the window runs from the first to the
-/// last crossing, and C_D, C_L statistics are taken over the same window.
+/// lift through its mean after step `from`. The lift is first averaged over a centred
+/// window of half a flow time D/U (zero phase shift; a TRT lift carries a few-step
+/// oscillation as large as the shedding), and a crossing counts only once the
+/// averaged lift has been below its mean by half its rms since the last one. The
+/// window runs from the first to the last crossing, and C_D, C_L statistics are taken
+/// over the same window, unaveraged.
 fn shedding(c: &[[f64; 3]], s: &Setup, from: usize) -> Option<Shedding> {
-    let tail = &c[from..];
-    let m = tail.iter().map(|v| v[1]).sum::<f64>() / tail.len() as f64;
+    let raw: Vec<f64> = c[from..].iter().map(|v| v[1]).collect();
+    let half = ((s.d as f64 / (4.0 * s.u)).round() as usize).min(raw.len() / 4);
+    let tail: Vec<f64> = (0..raw.len())
+        .map(|k| {
+            let w = &raw[k.saturating_sub(half)..(k + half + 1).min(raw.len())];
+            w.iter().sum::<f64>() / w.len() as f64
+        })
+        .collect();
+    let n = tail.len() as f64;
+    let m = tail.iter().sum::<f64>() / n;
+    let band = 0.5 * (tail.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt();
     let mut ups = Vec::new();
+    let mut armed = false;
     for k in 1..tail.len() {
-        let (a, b) = (tail[k - 1][1] - m, tail[k][1] - m);
-        if a < 0.0 && b >= 0.0 {
+        let (a, b) = (tail[k - 1] - m, tail[k] - m);
+        armed |= a < -band;
+        if armed && a < 0.0 && b >= 0.0 {
             ups.push(k as f64 - 1.0 + a / (a - b));
+            armed = false;
         }
     }
     if ups.len() < 3 {
@@ -162,6 +182,7 @@ fn shedding(c: &[[f64; 3]], s: &Setup, from: usize) -> Option<Shedding> {
             - w.iter().map(|v| v[1]).fold(f64::MAX, f64::min));
     Some(Shedding {
         st: s.d as f64 / (period * s.u),
+        st_peak: spectral_peak(&raw, s),
         cd: mean(0),
         cl_rms,
         cl_amp,
@@ -171,6 +192,33 @@ fn shedding(c: &[[f64; 3]], s: &Setup, from: usize) -> Option<Shedding> {
         window: (a, b),
         wall_s: 0.0,
     })
+}
+
+/// St of the largest peak of the Hann-windowed periodogram of `x` (one sample per step).
+fn spectral_peak(x: &[f64], s: &Setup) -> f64 {
+    let n = x.len();
+    let m = x.iter().sum::<f64>() / n as f64;
+    let w: Vec<f64> = (0..n)
+        .map(|k| {
+            let hann = 0.5 * (1.0 - (std::f64::consts::TAU * k as f64 / (n - 1) as f64).cos());
+            (x[k] - m) * hann
+        })
+        .collect();
+    let power = |st: f64| {
+        let f = st * s.u / s.d as f64;
+        let (mut re, mut im) = (0.0, 0.0);
+        for (k, v) in w.iter().enumerate() {
+            let (sn, cs) = (std::f64::consts::TAU * f * k as f64).sin_cos();
+            re += v * cs;
+            im -= v * sn;
+        }
+        re * re + im * im
+    };
+    (20..=600)
+        .map(|i| i as f64 * 1e-3)
+        .map(|st| (st, power(st)))
+        .fold((0.0, f64::MIN), |a, b| if b.1 > a.1 { b } else { a })
+        .0
 }
 
 /// Runs `steps` steps with a kick of 0.1 U at the end of the ramp and measures the
@@ -193,7 +241,7 @@ fn run<L: Lattice, C: Collision>(s: &Setup, col: C, steps: u64, from: usize) -> 
     let dims = s.dims();
     println!(
         "square cylinder D = {} cells, {}×{}×{}, Re {}, u = {}, τ = {:.4}, {}, {steps} steps \
-         ({:.0} s): St = {:.4}, C_D = {:.4}, C_L rms {:.4}, amplitude {:.4}, mean C_L {:.2e}, \
+         ({:.0} s): St = {:.4} (spectral peak {:.3}), C_D = {:.4}, C_L rms {:.4}, amplitude {:.4}, mean C_L {:.2e}, \
          mean C_Z {:.2e}, {} cycles in steps {}..{}",
         s.d,
         dims[0],
@@ -205,6 +253,7 @@ fn run<L: Lattice, C: Collision>(s: &Setup, col: C, steps: u64, from: usize) -> 
         name,
         r.wall_s,
         r.st,
+        r.st_peak,
         r.cd,
         r.cl_rms,
         r.cl_amp,
@@ -298,10 +347,11 @@ fn square_prism_les_closures() {
         other => panic!("PRISM_LES = {other}: not a closure"),
     };
     println!(
-        "prism {les} C_s {cs}: St {:.4} ({:+.1} % of 0.132), C_D {:.3} ({:+.1} % of 2.1), \
-         mean C_L {:.3} (C_L rms {:.3})",
+        "prism {les} C_s {cs}: St {:.3} from the lift spectrum ({:+.1} % of 0.132; from \
+         crossings {:.4}), C_D {:.3} ({:+.1} % of 2.1), mean C_L {:.3} (C_L rms {:.3})",
+        r.st_peak,
+        100.0 * (r.st_peak / 0.132 - 1.0),
         r.st,
-        100.0 * (r.st / 0.132 - 1.0),
         r.cd,
         100.0 * (r.cd / 2.1 - 1.0),
         r.mean_cl,
