@@ -376,3 +376,108 @@ fn a_convected_vortex_leaves_little_behind_an_interface() {
     );
     assert!(spurious < 0.01, "{spurious:e}");
 }
+
+/// Where the Taylor–Green error of a square box sits (issue 17: it is 6–10 times the
+/// uniform coarse grid's): the squared error after one e-folding split by region of
+/// the level-0 plane (within 2 level-0 cells of a box corner, of a face, inside the
+/// box, outside it), each region's share of the total and its own RMS error over its
+/// RMS analytic speed; and the same split for the uniform coarse run.
+#[test]
+#[ignore]
+fn study_taylor_green_error_map() {
+    for n in [16usize, 32, 64] {
+        let (lo, hi) = ((n / 4) as f64, (3 * n / 4) as f64);
+        let region = |p: [f64; 3]| {
+            let dx = (p[0] - lo).abs().min((p[0] - hi).abs());
+            let dy = (p[1] - lo).abs().min((p[1] - hi).abs());
+            let inside = p[0] > lo && p[0] < hi && p[1] > lo && p[1] < hi;
+            let near_x = dx < 2.0 && p[1] > lo - 2.0 && p[1] < hi + 2.0;
+            let near_y = dy < 2.0 && p[0] > lo - 2.0 && p[0] < hi + 2.0;
+            match (near_x && near_y, near_x || near_y, inside) {
+                (true, _, _) => 0,
+                (_, true, _) => 1,
+                (_, _, true) => 2,
+                _ => 3,
+            }
+        };
+        for boxes in [
+            vec![],
+            vec![LevelBox::new([n / 4, n / 4, 0], [n / 2, n / 2, 1])],
+        ] {
+            let nu0 = 0.05;
+            let field = taylor_green(n);
+            let mut h = Hierarchy::<D3Q19>::new([n, n, 1], &boxes).unwrap();
+            let k = 2.0 * PI / n as f64;
+            let cols = start_chapman_enskog(&mut h, nu0, |p| field(k, p));
+            let steps = (1.0 / (2.0 * nu0 * k * k)).round() as u64;
+            for _ in 0..steps {
+                h.step(&cols);
+            }
+            let d = (-2.0 * nu0 * k * k * steps as f64).exp();
+            let (mut num, mut den, mut vol_r) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
+            let mut worst = (0.0f64, [0.0; 3], 0usize);
+            // Projection on the analytic mode: the amplitude ratio and what is left.
+            let (mut uu, mut ua2, mut u2) = (0.0f64, 0.0f64, 0.0f64);
+            let mut rho_dev = 0.0f64;
+            h.for_each_cell(|l, p, vol, rho, u| {
+                let (ra, ua, _) = field(k, p);
+                rho_dev += vol * ((rho as f64 - 1.0) - (ra - 1.0) * d * d).powi(2);
+                let r = region(p);
+                let mut e2 = 0.0;
+                for a in 0..3 {
+                    uu += vol * u[a] as f64 * ua[a] * d;
+                    ua2 += vol * (ua[a] * d).powi(2);
+                    u2 += vol * (u[a] as f64).powi(2);
+                    e2 += (u[a] as f64 - ua[a] * d).powi(2);
+                    den[r] += vol * (ua[a] * d).powi(2);
+                }
+                num[r] += vol * e2;
+                vol_r[r] += vol;
+                if e2 > worst.0 {
+                    worst = (e2, p, l);
+                }
+            });
+            let total: f64 = num.iter().sum();
+            let dtot: f64 = den.iter().sum();
+            let names = ["corners", "faces", "inside", "outside"];
+            let parts: Vec<String> = (0..4)
+                .map(|r| {
+                    format!(
+                        "{} {:.0} % of e² (area {:.0} %, own L2 {:.2e})",
+                        names[r],
+                        100.0 * num[r] / total,
+                        100.0 * vol_r[r] / (n * n) as f64,
+                        (num[r] / den[r].max(1e-300)).sqrt()
+                    )
+                })
+                .collect();
+            let amp = uu / ua2;
+            // |u − amp ua|² = u² − 2 amp uu + amp² ua²
+            let left = ((u2 - 2.0 * amp * uu + amp * amp * ua2) / ua2)
+                .max(0.0)
+                .sqrt();
+            eprintln!(
+                "TG n={n} {}: amplitude ratio − 1 = {:.3e}, L2 off the mode {left:.3e}, \
+                 density L2 {:.3e}",
+                if boxes.is_empty() {
+                    "uniform"
+                } else {
+                    "two levels"
+                },
+                amp - 1.0,
+                (rho_dev / (n * n) as f64).sqrt()
+            );
+            eprintln!(
+                "TG n={n} {}: L2 {:.3e}; {}; worst cell level {} at ({:.2}, {:.2}), |e| {:.2e} of U {:.2e}",
+                if boxes.is_empty() { "uniform" } else { "two levels" },
+                (total / dtot).sqrt(),
+                parts.join("; "),
+                worst.2,
+                worst.1[0],
+                worst.1[1],
+                worst.0.sqrt(),
+                0.05 * 16.0 / n as f64 * d
+            );
+        }
+    }
+}
