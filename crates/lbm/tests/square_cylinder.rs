@@ -34,6 +34,9 @@ struct Setup {
     down: usize,
     /// Section width between the free-slip planes, in D (blockage 1/width).
     width: usize,
+    /// Cross-stream kick at the end of the ramp, in U (0: none, the wake left to
+    /// round-off).
+    kick: f64,
 }
 
 impl Setup {
@@ -221,14 +224,16 @@ fn spectral_peak(x: &[f64], s: &Setup) -> f64 {
         .0
 }
 
-/// Runs `steps` steps with a kick of 0.1 U at the end of the ramp and measures the
+/// Runs `steps` steps with the setup's kick at the end of the ramp and measures the
 /// shedding over the steps after `from`.
 fn run<L: Lattice, C: Collision>(s: &Setup, col: C, steps: u64, from: usize) -> Shedding {
     let t0 = Instant::now();
     let mut case = case::<L, C>(s, col);
     let name = case.collision.name();
     let mut hist = case.run(s.ramp).unwrap();
-    kick(&mut case, s, 0.1 * s.u as f32);
+    if s.kick != 0.0 {
+        kick(&mut case, s, (s.kick * s.u) as f32);
+    }
     hist.extend(case.run(steps - s.ramp).unwrap());
     let c = coefficients(&hist, s);
     let mut r = shedding(&c, s, from).unwrap_or_else(|| {
@@ -288,6 +293,7 @@ fn square_cylinder_re100() {
         up: 8,
         down: 16,
         width: 20,
+        kick: 0.1,
     };
     let steps: u64 = env("SQCYL_STEPS", 30_000);
     let from: usize = env("SQCYL_FROM", 15_000);
@@ -312,7 +318,8 @@ fn square_cylinder_re100() {
 /// across (blockage 10 %), u = 0.1, 14000 steps, statistics after step 4000.
 /// `PRISM_LES` = smagorinsky | wale | vreman | none | cumulant (D3Q27), `PRISM_CS`
 /// the constant (0.1), `PRISM_CELLS`, `PRISM_SPAN` (cells), `PRISM_RE`,
-/// `PRISM_STEPS`, `PRISM_FROM`.
+/// `PRISM_STEPS`, `PRISM_FROM`, `PRISM_KICK` (in U, 0.1; 0 leaves the wake to
+/// round-off, the locking question).
 #[test]
 #[ignore = "a 3-D LES, minutes per closure; run with --ignored and PRISM_* set"]
 fn square_prism_les_closures() {
@@ -328,6 +335,7 @@ fn square_prism_les_closures() {
         up: 5,
         down: 12,
         width: 10,
+        kick: env("PRISM_KICK", 0.1),
     };
     let steps: u64 = env("PRISM_STEPS", 14_000);
     let from: usize = env("PRISM_FROM", 4_000);
