@@ -212,6 +212,25 @@ fn one_and_two_threads_give_identical_bits() {
     assert!(run(1) == run(2));
 }
 
+/// The hierarchy after one e-folding of `field` (see [`decay`]), with the wavenumber k
+/// and the analytic decay factor d of the velocity.
+fn decayed(
+    n: usize,
+    boxes: &[LevelBox],
+    rate: f64,
+    field: impl Fn(f64, [f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3]),
+) -> (Hierarchy<D3Q19>, f64, f64) {
+    let nu0 = 0.05;
+    let mut h = Hierarchy::<D3Q19>::new([n, n, 1], boxes).unwrap();
+    let k = 2.0 * PI / n as f64;
+    let cols = start_chapman_enskog(&mut h, nu0, |p| field(k, p));
+    let steps = (1.0 / (rate * nu0 * k * k)).round() as u64;
+    for _ in 0..steps {
+        h.step(&cols);
+    }
+    (h, k, (-rate * nu0 * k * k * steps as f64).exp())
+}
+
 /// Relative L2 velocity error after one e-folding of a decaying 2D field on an
 /// n × n × 1 level-0 grid: `field(k, p)` = (ρ, u, ∇u) at t = 0 (∇u per level-0 cell),
 /// decaying as exp(−rate ν k² t).
@@ -221,15 +240,7 @@ fn decay(
     rate: f64,
     field: impl Fn(f64, [f64; 3]) -> (f64, [f64; 3], [[f64; 3]; 3]),
 ) -> f64 {
-    let nu0 = 0.05;
-    let mut h = Hierarchy::<D3Q19>::new([n, n, 1], boxes).unwrap();
-    let k = 2.0 * PI / n as f64;
-    let cols = start_chapman_enskog(&mut h, nu0, |p| field(k, p));
-    let steps = (1.0 / (rate * nu0 * k * k)).round() as u64;
-    for _ in 0..steps {
-        h.step(&cols);
-    }
-    let d = (-rate * nu0 * k * k * steps as f64).exp();
+    let (h, k, d) = decayed(n, boxes, rate, &field);
     let (mut num, mut den) = (0.0, 0.0);
     h.for_each_cell(|_, p, vol, _, u| {
         let (_, ua, _) = field(k, p);
@@ -404,16 +415,8 @@ fn study_taylor_green_error_map() {
             vec![],
             vec![LevelBox::new([n / 4, n / 4, 0], [n / 2, n / 2, 1])],
         ] {
-            let nu0 = 0.05;
             let field = taylor_green(n);
-            let mut h = Hierarchy::<D3Q19>::new([n, n, 1], &boxes).unwrap();
-            let k = 2.0 * PI / n as f64;
-            let cols = start_chapman_enskog(&mut h, nu0, |p| field(k, p));
-            let steps = (1.0 / (2.0 * nu0 * k * k)).round() as u64;
-            for _ in 0..steps {
-                h.step(&cols);
-            }
-            let d = (-2.0 * nu0 * k * k * steps as f64).exp();
+            let (h, k, d) = decayed(n, &boxes, 2.0, &field);
             let (mut num, mut den, mut vol_r) = ([0.0f64; 4], [0.0f64; 4], [0.0f64; 4]);
             let mut worst = (0.0f64, [0.0; 3], 0usize);
             // Projection on the analytic mode: the amplitude ratio and what is left.
